@@ -1,0 +1,42 @@
+#include "cp_common.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdint.h>
+
+cp_status cp_fail(cp_msg *msg, cp_status code, const char *fmt, ...)
+{
+    if (msg) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(msg->text, sizeof msg->text, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+const char *cp_status_name(cp_status s)
+{
+    switch (s) {
+    case CP_OK: return "ok";
+    case CP_ERR_PARAM: return "bad parameter";
+    case CP_ERR_NOMEM: return "out of memory";
+    case CP_ERR_IO: return "I/O error";
+    case CP_ERR_UNSTABLE: return "unstable";
+    case CP_ERR_STATE: return "bad state";
+    }
+    return "unknown status";
+}
+
+void *cp_alloc(size_t nbytes)
+{
+    if (nbytes == 0) nbytes = CP_ALIGN;
+    if (nbytes > SIZE_MAX - CP_ALIGN) return NULL;
+    size_t n = (nbytes + CP_ALIGN - 1) / CP_ALIGN * CP_ALIGN;
+    void *p = aligned_alloc(CP_ALIGN, n);
+    if (p) memset(p, 0, n);
+    return p;
+}
+
+void cp_free(void *p) { free(p); }

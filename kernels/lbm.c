@@ -1,0 +1,495 @@
+/* lbm.c — storage, AA even/odd fused stream-collide, moments, walls.
+ * The contract of every function is in lbm.h. */
+#include "lbm.h"
+#include "lbm_collide.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+void cp_lbm_params_default(cp_lbm_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->nx = p->ny = p->nz = 1;
+    p->periodic[0] = p->periodic[1] = p->periodic[2] = 1;
+    p->tau = 1.0;
+    p->collision = CP_COLLIDE_BGK;
+    p->magic = 3.0 / 16.0;
+}
+
+/* Elements between direction arrays: whole pages plus 128 bytes, so the 19
+ * arrays start at distinct offsets modulo 4 KiB (no cache-set aliasing when
+ * ncells is a power of two). */
+static size_t direction_stride(size_t ncells)
+{
+    size_t bytes = ncells * sizeof(cp_real);
+    bytes = (bytes + 4095) / 4096 * 4096 + 128;
+    return bytes / sizeof(cp_real);
+}
+
+size_t cp_lbm_bytes(const cp_lbm_params *p)
+{
+    if (p->nx < 1 || p->ny < 1 || p->nz < 1) return 0;
+    double n = (double)p->nx * p->ny * p->nz;
+    double b = (double)CP_Q * (n * sizeof(cp_real) + 4096 + 128) +
+               7.0 * (n * sizeof(cp_real) + CP_ALIGN);
+    return b > (double)SIZE_MAX ? SIZE_MAX : (size_t)b;
+}
+
+/* Partition of rows (y, z) among the threads of the current team: thread t of
+ * nt gets rows [r0, r1). Sweeps, moments and first touch all use it. */
+static void thread_rows(const cp_lbm *l, size_t *r0, size_t *r1)
+{
+    size_t nrows = (size_t)l->ny * l->nz;
+    int t = 0, nt = 1;
+#ifdef _OPENMP
+    t = omp_get_thread_num();
+    nt = omp_get_num_threads();
+#endif
+    *r0 = nrows * (size_t)t / (size_t)nt;
+    *r1 = nrows * (size_t)(t + 1) / (size_t)nt;
+}
+
+static void team_barrier(void)
+{
+#ifdef _OPENMP
+    if (omp_in_parallel()) {
+#pragma omp barrier
+    }
+#endif
+}
+
+cp_status cp_lbm_create(cp_lbm **out, const cp_lbm_params *p, cp_msg *msg)
+{
+    *out = NULL;
+    const int n[3] = {p->nx, p->ny, p->nz};
+    const char *ax = "xyz";
+    for (int a = 0; a < 3; a++) {
+        if (n[a] < 1)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "lattice size n%c = %d must be at least 1", ax[a],
+                           n[a]);
+        if (p->periodic[a] != 0 && p->periodic[a] != 1)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "periodic[%c] = %d must be 0 (walls) or 1", ax[a],
+                           p->periodic[a]);
+    }
+    if (!(p->tau > CP_LBM_TAU_MIN) || !isfinite(p->tau))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "tau = %.6g is below the stability margin %.4g; raise "
+                       "the viscosity or lower the time step",
+                       p->tau, CP_LBM_TAU_MIN);
+    if (p->collision != CP_COLLIDE_BGK && p->collision != CP_COLLIDE_TRT)
+        return cp_fail(msg, CP_ERR_PARAM, "unknown collision model %d",
+                       (int)p->collision);
+    double magic = p->magic > 0 ? p->magic : 3.0 / 16.0;
+    if (p->collision == CP_COLLIDE_TRT && !(magic > 1e-6 && magic < 1e3))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "TRT magic parameter %.6g is outside (1e-6, 1e3)",
+                       magic);
+    for (int a = 0; a < 3; a++)
+        if (!isfinite(p->body_force[a]))
+            return cp_fail(msg, CP_ERR_PARAM, "body force %c is not finite",
+                           ax[a]);
+    double ncd = (double)p->nx * p->ny * p->nz;
+    if (ncd > 1e11)
+        return cp_fail(msg, CP_ERR_NOMEM,
+                       "lattice of %.3g cells is too large (limit 1e11)", ncd);
+
+    cp_lbm *l = cp_alloc(sizeof *l);
+    if (!l) return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate lattice");
+    l->nx = p->nx;
+    l->ny = p->ny;
+    l->nz = p->nz;
+    for (int a = 0; a < 3; a++) {
+        l->periodic[a] = p->periodic[a];
+        l->body_force[a] = p->body_force[a];
+    }
+    l->ncells = (size_t)p->nx * p->ny * p->nz;
+    l->stride = direction_stride(l->ncells);
+    l->collision = p->collision;
+    l->tau = p->tau;
+    l->magic = magic;
+    l->omega_plus = 1.0 / p->tau;
+    l->omega_minus = p->collision == CP_COLLIDE_TRT
+                         ? 1.0 / (0.5 + magic / (p->tau - 0.5))
+                         : l->omega_plus;
+
+    size_t fbytes = (size_t)CP_Q * l->stride * sizeof(cp_real);
+    l->fbuf = cp_alloc(fbytes);
+    cp_real **fields[7] = {&l->rho, &l->ux, &l->uy, &l->uz,
+                           &l->fx,  &l->fy, &l->fz};
+    int ok = l->fbuf != NULL;
+    for (int k = 0; k < 7 && ok; k++) {
+        *fields[k] = cp_alloc(l->ncells * sizeof(cp_real));
+        ok = *fields[k] != NULL;
+    }
+    if (!ok) {
+        size_t need = cp_lbm_bytes(p);
+        cp_lbm_destroy(&l);
+        return cp_fail(msg, CP_ERR_NOMEM,
+                       "cannot allocate %zu bytes for a %dx%dx%d lattice", need,
+                       p->nx, p->ny, p->nz);
+    }
+    for (int i = 0; i < CP_Q; i++) l->f[i] = l->fbuf + (size_t)i * l->stride;
+
+    /* cp_alloc zeroed the memory from this thread; touch it again with the
+     * sweeps' schedule so that, where the OS migrates or first-touches pages
+     * lazily, they belong to the thread that sweeps them. */
+#pragma omp parallel
+    {
+        size_t r0, r1;
+        thread_rows(l, &r0, &r1);
+        size_t c0 = r0 * l->nx, c1 = r1 * l->nx;
+        for (int i = 0; i < CP_Q; i++)
+            memset(l->f[i] + c0, 0, (c1 - c0) * sizeof(cp_real));
+        for (int k = 0; k < 7; k++)
+            memset(*fields[k] + c0, 0, (c1 - c0) * sizeof(cp_real));
+    }
+    cp_lbm_init_equilibrium(l, NULL, NULL, NULL, NULL);
+    *out = l;
+    return CP_OK;
+}
+
+void cp_lbm_destroy(cp_lbm **lp)
+{
+    if (!lp || !*lp) return;
+    cp_lbm *l = *lp;
+    cp_free(l->fbuf);
+    cp_free(l->rho);
+    cp_free(l->ux);
+    cp_free(l->uy);
+    cp_free(l->uz);
+    cp_free(l->fx);
+    cp_free(l->fy);
+    cp_free(l->fz);
+    cp_free(l);
+    *lp = NULL;
+}
+
+void cp_lbm_init_equilibrium(cp_lbm *l, const cp_real *rho, const cp_real *ux,
+                             const cp_real *uy, const cp_real *uz)
+{
+#pragma omp parallel
+    {
+        size_t r0, r1;
+        thread_rows(l, &r0, &r1);
+        for (size_t c = r0 * l->nx; c < r1 * l->nx; c++) {
+            double r = rho ? rho[c] : 1.0;
+            double u[3] = {ux ? ux[c] : 0.0, uy ? uy[c] : 0.0,
+                           uz ? uz[c] : 0.0};
+            double usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+            for (int i = 0; i < CP_Q; i++) {
+                double cu = cp_d3q19_cx[i] * u[0] + cp_d3q19_cy[i] * u[1] +
+                            cp_d3q19_cz[i] * u[2];
+                double w = cp_d3q19_w[i];
+                l->f[i][c] = (cp_real)(w * (r - 1.0) +
+                                       w * r * (3 * cu + 4.5 * cu * cu - 1.5 * usq));
+            }
+            l->rho[c] = (cp_real)r;
+            l->ux[c] = (cp_real)u[0];
+            l->uy[c] = (cp_real)u[1];
+            l->uz[c] = (cp_real)u[2];
+        }
+    }
+    l->step = 0;
+}
+
+/* ---- addressing ------------------------------------------------------- */
+
+/* Wrap coordinate v on an axis of n cells; returns -1 if it crosses a wall. */
+static inline int wrap(int v, int n, int periodic)
+{
+    if (v >= 0 && v < n) return v;
+    if (!periodic) return -1;
+    return v < 0 ? v + n : v - n;
+}
+
+/* Index into fbuf from which the odd step at (x,y,z) reads direction i:
+ * f[opp i][x - c_i], or f[i][x] by half-way bounce-back at a wall. */
+static inline size_t odd_read_index(const cp_lbm *l, int x, int y, int z,
+                                    int i)
+{
+    int sx = wrap(x - cp_d3q19_cx[i], l->nx, l->periodic[0]);
+    int sy = wrap(y - cp_d3q19_cy[i], l->ny, l->periodic[1]);
+    int sz = wrap(z - cp_d3q19_cz[i], l->nz, l->periodic[2]);
+    size_t self = (size_t)x + (size_t)l->nx * ((size_t)y + (size_t)l->ny * z);
+    if (sx < 0 || sy < 0 || sz < 0) return (size_t)i * l->stride + self;
+    size_t src = (size_t)sx + (size_t)l->nx * ((size_t)sy + (size_t)l->ny * sz);
+    return (size_t)cp_d3q19_opp[i] * l->stride + src;
+}
+
+/* Index into fbuf to which the odd step at (x,y,z) writes direction i:
+ * f[i][x + c_i], or f[opp i][x] when x + c_i is behind a wall. */
+static inline size_t odd_write_index(const cp_lbm *l, int x, int y, int z,
+                                     int i)
+{
+    int dx = wrap(x + cp_d3q19_cx[i], l->nx, l->periodic[0]);
+    int dy = wrap(y + cp_d3q19_cy[i], l->ny, l->periodic[1]);
+    int dz = wrap(z + cp_d3q19_cz[i], l->nz, l->periodic[2]);
+    size_t self = (size_t)x + (size_t)l->nx * ((size_t)y + (size_t)l->ny * z);
+    if (dx < 0 || dy < 0 || dz < 0)
+        return (size_t)cp_d3q19_opp[i] * l->stride + self;
+    size_t dst = (size_t)dx + (size_t)l->nx * ((size_t)dy + (size_t)l->ny * dz);
+    return (size_t)i * l->stride + dst;
+}
+
+/* ---- sweeps ----------------------------------------------------------- */
+
+/* Force of cell c: the field when in use, else the constant body force. */
+#define CP_LOAD_FORCE(c)                                                       \
+    const cp_r Fx = ff ? fxa[c] : bfx;                                         \
+    const cp_r Fy = ff ? fya[c] : bfy;                                         \
+    const cp_r Fz = ff ? fza[c] : bfz;
+
+#define CP_STORE_MOM(c)                                                        \
+    if (sm) {                                                                  \
+        rhoa[c] = rho;                                                         \
+        uxa[c] = vx;                                                           \
+        uya[c] = vy;                                                           \
+        uza[c] = vz;                                                           \
+    }
+
+/* Even step over cells [c0, c1): purely local, read f[i][c], write f[opp i][c]. */
+static inline __attribute__((always_inline)) void
+sweep_even_range(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm)
+{
+    cp_real *restrict fb = l->fbuf;
+    const size_t S = l->stride;
+    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
+    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
+               bfz = (cp_r)l->body_force[2];
+    const cp_real *restrict fxa = l->fx, *restrict fya = l->fy,
+                            *restrict fza = l->fz;
+    cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux,
+                      *restrict uya = l->uy, *restrict uza = l->uz;
+#pragma omp simd
+    for (size_t c = c0; c < c1; c++) {
+        cp_r g[CP_Q];
+#define CP_X_LD(i, o, cx, cy, cz, w) g[i] = fb[(size_t)(i) * S + c];
+        CP_D3Q19_LIST(CP_X_LD)
+#undef CP_X_LD
+        CP_LOAD_FORCE(c)
+        cp_r rho, vx, vy, vz;
+        cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
+#define CP_X_ST(i, o, cx, cy, cz, w) fb[(size_t)(o) * S + c] = g[i];
+        CP_D3Q19_LIST(CP_X_ST)
+#undef CP_X_ST
+        CP_STORE_MOM(c)
+    }
+}
+
+/* Odd step at one cell by the general addressing (row ends, small axes). */
+static inline void odd_cell_generic(cp_lbm *l, int x, int y, int z, const int ff,
+                                    const int sm)
+{
+    cp_real *restrict fb = l->fbuf;
+    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
+    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
+               bfz = (cp_r)l->body_force[2];
+    const cp_real *fxa = l->fx, *fya = l->fy, *fza = l->fz;
+    cp_real *rhoa = l->rho, *uxa = l->ux, *uya = l->uy, *uza = l->uz;
+    size_t c = (size_t)x + (size_t)l->nx * ((size_t)y + (size_t)l->ny * z);
+    cp_r g[CP_Q];
+    for (int i = 0; i < CP_Q; i++) g[i] = fb[odd_read_index(l, x, y, z, i)];
+    CP_LOAD_FORCE(c)
+    cp_r rho, vx, vy, vz;
+    cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
+    for (int i = 0; i < CP_Q; i++) fb[odd_write_index(l, x, y, z, i)] = g[i];
+    CP_STORE_MOM(c)
+}
+
+/* Odd step over rows [r0, r1). Each row (y, z) resolves its y/z neighbours
+ * (periodic wrap or wall) once; the cells 1..nx-2 then read and write at
+ * fixed offsets from their own x, a loop with unit-stride access. The two
+ * end cells, whose x neighbours may be walls or wrap, take the general path. */
+static inline __attribute__((always_inline)) void
+sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm)
+{
+    cp_real *restrict fb = l->fbuf;
+    const size_t S = l->stride;
+    const int nx = l->nx, ny = l->ny, nz = l->nz;
+    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
+    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
+               bfz = (cp_r)l->body_force[2];
+    const cp_real *restrict fxa = l->fx, *restrict fya = l->fy,
+                            *restrict fza = l->fz;
+    cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux,
+                      *restrict uya = l->uy, *restrict uza = l->uz;
+
+    for (size_t r = r0; r < r1; r++) {
+        const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
+        const size_t row = r * (size_t)nx;
+        /* rd[i] + x: where cell x of this row reads direction i;
+         * wr[i] + x: where it writes it (for 1 <= x <= nx-2). */
+        ptrdiff_t rd[CP_Q], wr[CP_Q];
+        for (int i = 0; i < CP_Q; i++) {
+            const int cx = cp_d3q19_cx[i], o = cp_d3q19_opp[i];
+            int sy = wrap(y - cp_d3q19_cy[i], ny, l->periodic[1]);
+            int sz = wrap(z - cp_d3q19_cz[i], nz, l->periodic[2]);
+            if (sy < 0 || sz < 0)
+                rd[i] = (ptrdiff_t)((size_t)i * S + row);
+            else
+                rd[i] = (ptrdiff_t)((size_t)o * S +
+                                    (size_t)nx * ((size_t)sy + (size_t)ny * sz)) -
+                        cx;
+            int dy = wrap(y + cp_d3q19_cy[i], ny, l->periodic[1]);
+            int dz = wrap(z + cp_d3q19_cz[i], nz, l->periodic[2]);
+            if (dy < 0 || dz < 0)
+                wr[i] = (ptrdiff_t)((size_t)o * S + row);
+            else
+                wr[i] = (ptrdiff_t)((size_t)i * S +
+                                    (size_t)nx * ((size_t)dy + (size_t)ny * dz)) +
+                        cx;
+        }
+        odd_cell_generic(l, 0, y, z, ff, sm);
+#pragma omp simd
+        for (int x = 1; x < nx - 1; x++) {
+            cp_r g[CP_Q];
+#define CP_X_LD(i, o, cx, cy, cz, w) g[i] = fb[rd[i] + x];
+            CP_D3Q19_LIST(CP_X_LD)
+#undef CP_X_LD
+            const size_t c = row + (size_t)x;
+            CP_LOAD_FORCE(c)
+            cp_r rho, vx, vy, vz;
+            cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
+#define CP_X_ST(i, o, cx, cy, cz, w) fb[wr[i] + x] = g[i];
+            CP_D3Q19_LIST(CP_X_ST)
+#undef CP_X_ST
+            CP_STORE_MOM(c)
+        }
+        if (nx > 1) odd_cell_generic(l, nx - 1, y, z, ff, sm);
+    }
+}
+
+/* Specialised instances: force field or constant force, moments or not. */
+#define CP_SWEEP_INSTANCES(FF, SM)                                             \
+    static void sweep_even_##FF##SM(cp_lbm *l, size_t c0, size_t c1)           \
+    {                                                                          \
+        sweep_even_range(l, c0, c1, FF, SM);                                   \
+    }                                                                          \
+    static void sweep_odd_##FF##SM(cp_lbm *l, size_t r0, size_t r1)            \
+    {                                                                          \
+        sweep_odd_rows(l, r0, r1, FF, SM);                                     \
+    }
+CP_SWEEP_INSTANCES(0, 0)
+CP_SWEEP_INSTANCES(0, 1)
+CP_SWEEP_INSTANCES(1, 0)
+CP_SWEEP_INSTANCES(1, 1)
+
+void cp_lbm_sweep(cp_lbm *l, int parity, int store_moments)
+{
+    size_t r0, r1;
+    thread_rows(l, &r0, &r1);
+    const int ff = l->use_force_field ? 1 : 0, sm = store_moments ? 1 : 0;
+    const int k = ff * 2 + sm;
+    if ((parity & 1) == 0) {
+        static void (*const even[4])(cp_lbm *, size_t, size_t) = {
+            sweep_even_00, sweep_even_01, sweep_even_10, sweep_even_11};
+        even[k](l, r0 * (size_t)l->nx, r1 * (size_t)l->nx);
+    } else {
+        static void (*const odd[4])(cp_lbm *, size_t, size_t) = {
+            sweep_odd_00, sweep_odd_01, sweep_odd_10, sweep_odd_11};
+        odd[k](l, r0, r1);
+    }
+    team_barrier();
+}
+
+void cp_lbm_run(cp_lbm *l, long nsteps, int store_moments)
+{
+    const long s0 = l->step;
+#pragma omp parallel
+    {
+        for (long s = 0; s < nsteps; s++)
+            cp_lbm_sweep(l, (int)((s0 + s) & 1), store_moments);
+    }
+    l->step = s0 + nsteps;
+}
+
+/* ---- inspection ------------------------------------------------------- */
+
+void cp_lbm_get_cell(const cp_lbm *l, size_t c, double g[CP_Q])
+{
+    if ((l->step & 1) == 0) {
+        for (int i = 0; i < CP_Q; i++) g[i] = l->f[i][c];
+        return;
+    }
+    /* after an even sweep the streamed populations are where the odd sweep
+     * would read them */
+    int x = (int)(c % (size_t)l->nx);
+    int y = (int)((c / (size_t)l->nx) % (size_t)l->ny);
+    int z = (int)(c / ((size_t)l->nx * l->ny));
+    for (int i = 0; i < CP_Q; i++) g[i] = l->fbuf[odd_read_index(l, x, y, z, i)];
+}
+
+void cp_lbm_compute_moments(cp_lbm *l)
+{
+    size_t r0, r1;
+    thread_rows(l, &r0, &r1);
+    for (size_t c = r0 * l->nx; c < r1 * l->nx; c++) {
+        double g[CP_Q];
+        cp_lbm_get_cell(l, c, g);
+        double d = 0, j[3] = {0, 0, 0};
+        for (int i = 0; i < CP_Q; i++) {
+            d += g[i];
+            j[0] += cp_d3q19_cx[i] * g[i];
+            j[1] += cp_d3q19_cy[i] * g[i];
+            j[2] += cp_d3q19_cz[i] * g[i];
+        }
+        double F[3] = {l->body_force[0], l->body_force[1], l->body_force[2]};
+        if (l->use_force_field) {
+            F[0] = l->fx[c];
+            F[1] = l->fy[c];
+            F[2] = l->fz[c];
+        }
+        double rho = 1.0 + d;
+        l->rho[c] = (cp_real)rho;
+        l->ux[c] = (cp_real)((j[0] + 0.5 * F[0]) / rho);
+        l->uy[c] = (cp_real)((j[1] + 0.5 * F[1]) / rho);
+        l->uz[c] = (cp_real)((j[2] + 0.5 * F[2]) / rho);
+    }
+    team_barrier();
+}
+
+double cp_lbm_mass(const cp_lbm *l)
+{
+    /* sum per row, then rows in order: a fixed order for any thread count */
+    double total = 0;
+    for (size_t r = 0; r < (size_t)l->ny * l->nz; r++) {
+        double row = 0;
+        for (size_t c = r * l->nx; c < (r + 1) * l->nx; c++) {
+            double g[CP_Q];
+            cp_lbm_get_cell(l, c, g);
+            double d = 0;
+            for (int i = 0; i < CP_Q; i++) d += g[i];
+            row += 1.0 + d;
+        }
+        total += row;
+    }
+    return total;
+}
+
+double cp_lbm_bytes_per_update(const cp_lbm *l, int store_moments)
+{
+    double b = 2.0 * CP_Q * sizeof(cp_real);
+    if (l->use_force_field) b += 3.0 * sizeof(cp_real);
+    if (store_moments) b += 4.0 * sizeof(cp_real);
+    return b;
+}
+
+cp_status cp_lbm_check_velocity(double umax, cp_msg *msg)
+{
+    if (!isfinite(umax))
+        return cp_fail(msg, CP_ERR_UNSTABLE, "velocity is not finite");
+    if (umax > CP_LBM_UMAX)
+        return cp_fail(msg, CP_ERR_UNSTABLE,
+                       "|u| = %.4g (lattice units, Ma = %.3g) exceeds the "
+                       "limit %.3g (Ma = %.3g); lower the time step or the "
+                       "forcing",
+                       umax, umax * sqrt(3.0), CP_LBM_UMAX,
+                       CP_LBM_UMAX * sqrt(3.0));
+    return CP_OK;
+}

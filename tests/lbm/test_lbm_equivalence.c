@@ -1,0 +1,127 @@
+/* AA kernels against the plain two-array reference, and 1 vs 2 threads.
+ *
+ * Tolerance: both do the same arithmetic in a different order, so they
+ * differ by round-off that grows slowly with the step count: 1e-13 absolute
+ * on populations of size ~0.1 (double, the issue's bound); in float the
+ * kernel stores 24-bit populations, so 2e-6 (a few float ulps of 0.3 after
+ * tens of steps). */
+#include "lbm.h"
+#include "lbm_reference.h"
+#include "cp_test.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static double urand(unsigned *s)
+{
+    *s = *s * 1664525u + 1013904223u;
+    return (*s >> 8) / 16777216.0;
+}
+
+/* a lattice with random moments and a random force field */
+static cp_lbm *make(int nx, int ny, int nz, const int per[3], cp_collision col,
+                    double tau, int force_field, unsigned seed)
+{
+    cp_lbm_params p;
+    cp_lbm_params_default(&p);
+    p.nx = nx; p.ny = ny; p.nz = nz;
+    for (int a = 0; a < 3; a++) p.periodic[a] = per[a];
+    p.collision = col;
+    p.tau = tau;
+    p.body_force[0] = 1e-5; p.body_force[1] = -2e-5; p.body_force[2] = 3e-5;
+    cp_lbm *l;
+    cp_msg m;
+    if (cp_lbm_create(&l, &p, &m) != CP_OK) { printf("%s\n", m.text); exit(2); }
+    size_t n = l->ncells;
+    cp_real *rho = malloc(n * sizeof *rho), *u[3];
+    for (int a = 0; a < 3; a++) u[a] = malloc(n * sizeof(cp_real));
+    for (size_t c = 0; c < n; c++) {
+        rho[c] = (cp_real)(1 + 0.01 * (urand(&seed) - 0.5));
+        for (int a = 0; a < 3; a++) u[a][c] = (cp_real)(0.02 * (urand(&seed) - 0.5));
+    }
+    cp_lbm_init_equilibrium(l, rho, u[0], u[1], u[2]);
+    free(rho);
+    for (int a = 0; a < 3; a++) free(u[a]);
+    if (force_field) {
+        l->use_force_field = 1;
+        for (size_t c = 0; c < n; c++) {
+            l->fx[c] = (cp_real)(1e-4 * (urand(&seed) - 0.5));
+            l->fy[c] = (cp_real)(1e-4 * (urand(&seed) - 0.5));
+            l->fz[c] = (cp_real)(1e-4 * (urand(&seed) - 0.5));
+        }
+    }
+    return l;
+}
+
+static double max_diff_ref(const cp_lbm *l, const ref_lbm *r)
+{
+    double e = 0;
+    for (size_t c = 0; c < l->ncells; c++) {
+        double g[CP_Q];
+        cp_lbm_get_cell(l, c, g);
+        for (int i = 0; i < CP_Q; i++) {
+            int j;
+            static const int CX[19] = {0, 1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0};
+            static const int CY[19] = {0, 0, 0, 1, -1, 0, 0, 1, -1, -1, 1, 0, 0, 0, 0, 1, -1, 1, -1};
+            static const int CZ[19] = {0, 0, 0, 0, 0, 1, -1, 0, 0, 0, 0, 1, -1, -1, 1, 1, -1, -1, 1};
+            for (j = 0; j < 19; j++)
+                if (CX[j] == cp_d3q19_cx[i] && CY[j] == cp_d3q19_cy[i] && CZ[j] == cp_d3q19_cz[i]) break;
+            double d = fabs((g[i] + cp_d3q19_w[i]) - r->f[c * 19 + j]);
+            if (d > e) e = d;
+        }
+    }
+    return e;
+}
+
+static void equivalence(const char *name, int nx, int ny, int nz, const int per[3],
+                        cp_collision col, double tau, int ff)
+{
+    const double tol = CP_TOL(1e-13, 2e-6);
+    for (int nsteps = 7; nsteps <= 8; nsteps++) {
+        cp_lbm *l = make(nx, ny, nz, per, col, tau, ff, 12345u);
+        ref_lbm r;
+        ref_create(&r, l);
+        cp_lbm_run(l, nsteps, 1);
+        for (int s = 0; s < nsteps; s++) ref_step(&r);
+        double e = max_diff_ref(l, &r);
+        cp_check(e <= tol, "%s, %d steps: max |f_AA - f_ref| = %.3e (tol %.0e)", name,
+                 nsteps, e, tol);
+        ref_destroy(&r);
+        cp_lbm_destroy(&l);
+    }
+}
+
+static void threads_bitwise(const char *name, int nx, int ny, int nz, const int per[3],
+                            cp_collision col, int ff)
+{
+    cp_lbm *a = make(nx, ny, nz, per, col, 0.8, ff, 777u);
+    cp_lbm *b = make(nx, ny, nz, per, col, 0.8, ff, 777u);
+    omp_set_num_threads(1);
+    cp_lbm_run(a, 100, 1);
+    omp_set_num_threads(2);
+    cp_lbm_run(b, 100, 1);
+    int same = memcmp(a->fbuf, b->fbuf, CP_Q * a->stride * sizeof(cp_real)) == 0 &&
+               memcmp(a->ux, b->ux, a->ncells * sizeof(cp_real)) == 0 &&
+               memcmp(a->rho, b->rho, a->ncells * sizeof(cp_real)) == 0;
+    cp_check(same, "%s: populations and moments after 100 steps bitwise equal for 1 and 2 threads", name);
+    cp_lbm_destroy(&a);
+    cp_lbm_destroy(&b);
+}
+
+int main(void)
+{
+    const int walls[3] = {0, 0, 0}, per[3] = {1, 1, 1}, mixed[3] = {1, 0, 0}, mixed2[3] = {0, 1, 1};
+    equivalence("walls, BGK, force field", 9, 7, 6, walls, CP_COLLIDE_BGK, 0.7, 1);
+    equivalence("walls, TRT, force field", 9, 7, 6, walls, CP_COLLIDE_TRT, 1.3, 1);
+    equivalence("periodic, BGK, body force", 8, 5, 6, per, CP_COLLIDE_BGK, 1.0, 0);
+    equivalence("periodic x, walls y z, TRT, field", 10, 6, 5, mixed, CP_COLLIDE_TRT, 0.9, 1);
+    equivalence("walls x, periodic y z, BGK, field", 6, 5, 7, mixed2, CP_COLLIDE_BGK, 0.6, 1);
+    equivalence("thin: 2 x 1 x 3, walls in x and z", 2, 1, 3, (const int[3]){0, 1, 0}, CP_COLLIDE_TRT, 0.8, 1);
+    equivalence("one cell in x, periodic", 1, 4, 5, mixed, CP_COLLIDE_BGK, 0.8, 1);
+    threads_bitwise("paper box 40x40x10, walls, field", 40, 40, 10, walls, CP_COLLIDE_BGK, 1);
+    threads_bitwise("17x13x11 periodic x, TRT", 17, 13, 11, mixed, CP_COLLIDE_TRT, 0);
+    return cp_test_finish();
+}
