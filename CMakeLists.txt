@@ -26,7 +26,10 @@ set(CMAKE_C_FLAGS_ASAN "-O1 -g -fsanitize=address,undefined -fno-sanitize-recove
 set(CMAKE_EXE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
-add_compile_definitions(_POSIX_C_SOURCE=200809L)
+# ISO C mode turns FMA contraction off; the kernels want it (fused multiply-add
+# is also more accurate). Bitwise 1-vs-2-thread equality is unaffected.
+add_compile_options(-ffp-contract=fast)
+add_compile_definitions(_XOPEN_SOURCE=700) # POSIX 2008 + M_PI
 if(CP_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -66,6 +69,10 @@ file(GLOB CP_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.c)
 add_library(cpkernels STATIC ${CP_KERNEL_SOURCES})
 target_include_directories(cpkernels PUBLIC ${CMAKE_SOURCE_DIR}/kernels)
 target_link_libraries(cpkernels PUBLIC OpenMP::OpenMP_C m)
+# The sweeps copy rows of 40-64 values into an L1 buffer; as memcpy calls those
+# short copies cost more than the collision (measured: 17 % of a sweep).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/kernels/lbm.c PROPERTIES
+  COMPILE_OPTIONS "-fno-tree-loop-distribute-patterns")
 
 # ---- benchmark harness -------------------------------------------------------
 file(GLOB CP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.c)

@@ -40,3 +40,26 @@ void *cp_alloc(size_t nbytes)
 }
 
 void cp_free(void *p) { free(p); }
+
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
+int cp_fp_flush_denormals(void)
+{
+#if defined(__SSE2__)
+    /* FTZ (bit 15) and DAZ (bit 6) */
+    _mm_setcsr(_mm_getcsr() | 0x8040u);
+    return 1;
+#else
+    return 0;
+#endif
+}
+
+int cp_fp_flush_denormals_all(void)
+{
+    int ok = 1;
+#pragma omp parallel reduction(&& : ok)
+    ok = cp_fp_flush_denormals();
+    return ok;
+}

@@ -67,4 +67,14 @@ void cp_free(void *p);
 #define CP_ASSERT(c) assert(c)
 #endif
 
+
+
+/* Flush subnormal results to zero and treat subnormal inputs as zero in the
+ * calling thread (x86 MXCSR FTZ/DAZ; no-op elsewhere). This problem is nearly
+ * quiescent, so non-equilibrium parts decay into the subnormal range where
+ * x86 arithmetic slows by large factors. Call once in every compute thread,
+ * e.g. cp_fp_flush_denormals_all() at start-up. Returns 1 if supported. */
+int cp_fp_flush_denormals(void);
+/* The same in every thread of an OpenMP parallel region it opens. */
+int cp_fp_flush_denormals_all(void);
 #endif /* CP_COMMON_H */

@@ -253,78 +253,86 @@ static inline size_t odd_write_index(const cp_lbm *l, int x, int y, int z,
         uza[c] = vz;                                                           \
     }
 
-/* Even step over cells [c0, c1): purely local, read f[i][c], write f[opp i][c]. */
+/* Row buffer: cells are collided in chunks of CP_LBM_CHUNK consecutive x,
+ * gathered into a small SoA buffer with a compile-time stride. The collision
+ * loop then addresses one base pointer with constant offsets (19 separate
+ * runtime offsets would not fit the registers, and their spills cost more
+ * than the two extra L1 copies), and the odd step's irregular addressing
+ * (walls, periodic wrap, row ends) lives in the simple copy loops. 19 x 64
+ * values = 9.7 KB in double: the buffer stays in L1. */
+#define CP_LBM_CHUNK 64
+
+/* Collide n <= CP_LBM_CHUNK cells held in buf[i*CHUNK + k]; c0 is the cell
+ * index of k = 0 (for the force field and the moments). */
 static inline __attribute__((always_inline)) void
-sweep_even_range(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm)
+collide_chunk(const cp_lbm *l, cp_real *restrict buf, size_t c0, int n,
+              const int ff, const int sm)
 {
-    cp_real *restrict fb = l->fbuf;
-    const size_t S = l->stride;
     const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
     const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
                bfz = (cp_r)l->body_force[2];
-    const cp_real *restrict fxa = l->fx, *restrict fya = l->fy,
-                            *restrict fza = l->fz;
-    cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux,
-                      *restrict uya = l->uy, *restrict uza = l->uz;
-#pragma omp simd
-    for (size_t c = c0; c < c1; c++) {
+    const cp_real *restrict fxa = l->fx + c0, *restrict fya = l->fy + c0,
+                            *restrict fza = l->fz + c0;
+    cp_real *restrict rhoa = l->rho + c0, *restrict uxa = l->ux + c0,
+                      *restrict uya = l->uy + c0, *restrict uza = l->uz + c0;
+#pragma GCC ivdep
+    for (int k = 0; k < n; k++) {
         cp_r g[CP_Q];
-#define CP_X_LD(i, o, cx, cy, cz, w) g[i] = fb[(size_t)(i) * S + c];
+#define CP_X_LD(i, o, cx, cy, cz, w) g[i] = buf[(i) * CP_LBM_CHUNK + k];
         CP_D3Q19_LIST(CP_X_LD)
 #undef CP_X_LD
-        CP_LOAD_FORCE(c)
+        CP_LOAD_FORCE(k)
         cp_r rho, vx, vy, vz;
         cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
-#define CP_X_ST(i, o, cx, cy, cz, w) fb[(size_t)(o) * S + c] = g[i];
+#define CP_X_ST(i, o, cx, cy, cz, w) buf[(i) * CP_LBM_CHUNK + k] = g[i];
         CP_D3Q19_LIST(CP_X_ST)
 #undef CP_X_ST
-        CP_STORE_MOM(c)
+        CP_STORE_MOM(k)
     }
 }
 
-/* Odd step at one cell by the general addressing (row ends, small axes). */
-static inline void odd_cell_generic(cp_lbm *l, int x, int y, int z, const int ff,
-                                    const int sm)
+/* Even step over cells [c0, c1): purely local, read f[i][c], write
+ * f[opp i][c]. co = 0 leaves out the collision (stream-only benchmark). */
+static inline __attribute__((always_inline)) void
+sweep_even_range(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm,
+                 const int co)
 {
-    cp_real *restrict fb = l->fbuf;
-    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
-    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
-               bfz = (cp_r)l->body_force[2];
-    const cp_real *fxa = l->fx, *fya = l->fy, *fza = l->fz;
-    cp_real *rhoa = l->rho, *uxa = l->ux, *uya = l->uy, *uza = l->uz;
-    size_t c = (size_t)x + (size_t)l->nx * ((size_t)y + (size_t)l->ny * z);
-    cp_r g[CP_Q];
-    for (int i = 0; i < CP_Q; i++) g[i] = fb[odd_read_index(l, x, y, z, i)];
-    CP_LOAD_FORCE(c)
-    cp_r rho, vx, vy, vz;
-    cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
-    for (int i = 0; i < CP_Q; i++) fb[odd_write_index(l, x, y, z, i)] = g[i];
-    CP_STORE_MOM(c)
+    cp_real *const fb = l->fbuf;
+    const size_t S = l->stride;
+    cp_real buf[CP_Q * CP_LBM_CHUNK] __attribute__((aligned(CP_ALIGN)));
+    for (size_t a = c0; a < c1; a += CP_LBM_CHUNK) {
+        const int n = (int)(c1 - a < CP_LBM_CHUNK ? c1 - a : CP_LBM_CHUNK);
+        for (int i = 0; i < CP_Q; i++) {
+            const cp_real *restrict src = fb + (size_t)i * S + a;
+            cp_real *restrict dst = buf + i * CP_LBM_CHUNK;
+            for (int k = 0; k < n; k++) dst[k] = src[k];
+        }
+        if (co) collide_chunk(l, buf, a, n, ff, sm);
+        for (int i = 0; i < CP_Q; i++) {
+            const cp_real *restrict src = buf + i * CP_LBM_CHUNK;
+            cp_real *restrict dst = fb + (size_t)cp_d3q19_opp[i] * S + a;
+            for (int k = 0; k < n; k++) dst[k] = src[k];
+        }
+    }
 }
 
 /* Odd step over rows [r0, r1). Each row (y, z) resolves its y/z neighbours
- * (periodic wrap or wall) once; the cells 1..nx-2 then read and write at
- * fixed offsets from their own x, a loop with unit-stride access. The two
- * end cells, whose x neighbours may be walls or wrap, take the general path. */
+ * (periodic wrap or wall) once, giving for each direction a fixed offset
+ * from x where the row reads (rd) and writes (wr). That offset is right for
+ * every x except at the row end that a direction with cx != 0 crosses; that
+ * one cell per direction takes the general addressing. */
 static inline __attribute__((always_inline)) void
-sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm)
+sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
+               const int co)
 {
-    cp_real *restrict fb = l->fbuf;
+    cp_real *const fb = l->fbuf;
     const size_t S = l->stride;
     const int nx = l->nx, ny = l->ny, nz = l->nz;
-    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
-    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
-               bfz = (cp_r)l->body_force[2];
-    const cp_real *restrict fxa = l->fx, *restrict fya = l->fy,
-                            *restrict fza = l->fz;
-    cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux,
-                      *restrict uya = l->uy, *restrict uza = l->uz;
+    cp_real buf[CP_Q * CP_LBM_CHUNK] __attribute__((aligned(CP_ALIGN)));
 
     for (size_t r = r0; r < r1; r++) {
         const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
         const size_t row = r * (size_t)nx;
-        /* rd[i] + x: where cell x of this row reads direction i;
-         * wr[i] + x: where it writes it (for 1 <= x <= nx-2). */
         ptrdiff_t rd[CP_Q], wr[CP_Q];
         for (int i = 0; i < CP_Q; i++) {
             const int cx = cp_d3q19_cx[i], o = cp_d3q19_opp[i];
@@ -345,23 +353,34 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm)
                                     (size_t)nx * ((size_t)dy + (size_t)ny * dz)) +
                         cx;
         }
-        odd_cell_generic(l, 0, y, z, ff, sm);
-#pragma omp simd
-        for (int x = 1; x < nx - 1; x++) {
-            cp_r g[CP_Q];
-#define CP_X_LD(i, o, cx, cy, cz, w) g[i] = fb[rd[i] + x];
-            CP_D3Q19_LIST(CP_X_LD)
-#undef CP_X_LD
-            const size_t c = row + (size_t)x;
-            CP_LOAD_FORCE(c)
-            cp_r rho, vx, vy, vz;
-            cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
-#define CP_X_ST(i, o, cx, cy, cz, w) fb[wr[i] + x] = g[i];
-            CP_D3Q19_LIST(CP_X_ST)
-#undef CP_X_ST
-            CP_STORE_MOM(c)
+        for (int a = 0; a < nx; a += CP_LBM_CHUNK) {
+            const int n = nx - a < CP_LBM_CHUNK ? nx - a : CP_LBM_CHUNK;
+            for (int i = 0; i < CP_Q; i++) {
+                const int cx = cp_d3q19_cx[i];
+                /* cells whose x - cx leaves the row take the general path */
+                const int k0 = (cx > 0 && a == 0) ? 1 : 0;
+                const int k1 = (cx < 0 && a + n == nx) ? n - 1 : n;
+                const cp_real *restrict src = fb + rd[i] + a;
+                cp_real *restrict dst = buf + i * CP_LBM_CHUNK;
+                for (int k = k0; k < k1; k++) dst[k] = src[k];
+                if (k0 == 1) dst[0] = fb[odd_read_index(l, 0, y, z, i)];
+                if (k1 == n - 1 && n > 0)
+                    dst[n - 1] = fb[odd_read_index(l, nx - 1, y, z, i)];
+            }
+            if (co) collide_chunk(l, buf, row + (size_t)a, n, ff, sm);
+            for (int i = 0; i < CP_Q; i++) {
+                const int cx = cp_d3q19_cx[i];
+                /* cells whose x + cx leaves the row take the general path */
+                const int k0 = (cx < 0 && a == 0) ? 1 : 0;
+                const int k1 = (cx > 0 && a + n == nx) ? n - 1 : n;
+                const cp_real *restrict src = buf + i * CP_LBM_CHUNK;
+                cp_real *restrict dst = fb + wr[i] + a;
+                for (int k = k0; k < k1; k++) dst[k] = src[k];
+                if (k0 == 1) fb[odd_write_index(l, 0, y, z, i)] = src[0];
+                if (k1 == n - 1 && n > 0)
+                    fb[odd_write_index(l, nx - 1, y, z, i)] = src[n - 1];
+            }
         }
-        if (nx > 1) odd_cell_generic(l, nx - 1, y, z, ff, sm);
     }
 }
 
@@ -369,11 +388,11 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm)
 #define CP_SWEEP_INSTANCES(FF, SM)                                             \
     static void sweep_even_##FF##SM(cp_lbm *l, size_t c0, size_t c1)           \
     {                                                                          \
-        sweep_even_range(l, c0, c1, FF, SM);                                   \
+        sweep_even_range(l, c0, c1, FF, SM, 1);                                   \
     }                                                                          \
     static void sweep_odd_##FF##SM(cp_lbm *l, size_t r0, size_t r1)            \
     {                                                                          \
-        sweep_odd_rows(l, r0, r1, FF, SM);                                     \
+        sweep_odd_rows(l, r0, r1, FF, SM, 1);                                     \
     }
 CP_SWEEP_INSTANCES(0, 0)
 CP_SWEEP_INSTANCES(0, 1)
@@ -395,6 +414,17 @@ void cp_lbm_sweep(cp_lbm *l, int parity, int store_moments)
             sweep_odd_00, sweep_odd_01, sweep_odd_10, sweep_odd_11};
         odd[k](l, r0, r1);
     }
+    team_barrier();
+}
+
+void cp_lbm_sweep_stream_only(cp_lbm *l, int parity)
+{
+    size_t r0, r1;
+    thread_rows(l, &r0, &r1);
+    if ((parity & 1) == 0)
+        sweep_even_range(l, r0 * (size_t)l->nx, r1 * (size_t)l->nx, 0, 0, 0);
+    else
+        sweep_odd_rows(l, r0, r1, 0, 0, 0);
     team_barrier();
 }
 

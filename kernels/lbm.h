@@ -89,6 +89,10 @@ void cp_lbm_init_equilibrium(cp_lbm *l, const cp_real *rho, const cp_real *ux,
  * implied barrier. Does not touch l->step. */
 void cp_lbm_sweep(cp_lbm *l, int parity, int store_moments);
 
+/* The same AA access pattern with the collision left out (populations only
+ * move): the practical bandwidth ceiling of a sweep, for the benchmarks. */
+void cp_lbm_sweep_stream_only(cp_lbm *l, int parity);
+
 /* Advance nsteps (from l->step) inside one parallel region, with the
  * current thread count. Updates l->step. */
 void cp_lbm_run(cp_lbm *l, long nsteps, int store_moments);
