@@ -295,6 +295,23 @@ static void test_errors(void)
                  "scen.ini:10: [species] needs a name");
     expect_error("named fluid", BASE "[numerics water]\n", NULL, 0, CP_ERR_PARAM, "takes no name");
 
+    /* inih reads lines of up to 200 bytes; a longer one must not be cut silently */
+    char longline[600];
+    snprintf(longline, sizeof longline, BASE "; %0250d\n", 0);
+    expect_error("line too long", longline, NULL, 0, CP_ERR_PARAM, "scen.ini:10: line is longer than");
+
+    /* Windows line ends read like Unix ones */
+    {
+        cp_msg m = {{0}};
+        cp_status st;
+        cp_scenario *s = load("[domain]\r\nsize = 40 x 40 x 10 cells\r\ndx = 100 um\r\n[fluid]\r\n"
+                              "nu = 1e-6 m^2/s\r\nrho0 = 1000 kg/m^3\r\ndt = 1.67e-3 s\r\n[run]\r\n"
+                              "duration = 60 s ; one minute\r\n", NULL, 0, &st, &m);
+        if (cp_check_ok(st, &m, "CRLF file with an inline comment loads"))
+            cp_check_rel(s->duration, 60.0, 1e-12, "CRLF: duration = 60 s");
+        cp_scenario_destroy(&s);
+    }
+
     /* override syntax */
     const char *bad[][2] = {
         {"fluid.nu", "no '='"},
