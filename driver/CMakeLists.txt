@@ -3,7 +3,8 @@
 file(GLOB CP_DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 list(FILTER CP_DRIVER_SOURCES EXCLUDE REGEX "/main\\.c$")
 add_library(cpdriver STATIC ${CP_DRIVER_SOURCES})
-target_include_directories(cpdriver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${INIH_INCLUDE_DIR})
-target_link_libraries(cpdriver PUBLIC cpkernels ${INIH_LIBRARY} m)
+target_include_directories(cpdriver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${INIH_INCLUDE_DIR} ${FFTW_INCLUDE_DIR})
+# FFTW (double, fftw3): spectra in analysis.c
+target_link_libraries(cpdriver PUBLIC cpkernels ${INIH_LIBRARY} ${FFTW_LIBRARY} m)
 # where the tests find the shipped scenarios
 set(CP_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "")
