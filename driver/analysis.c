@@ -257,8 +257,10 @@ cp_status cp_spectrum_compute(const double *h, size_t n, double dt_s,
         if (d < -0.5) d = -0.5;
     }
     double fp = ((double)ip + d) * out->df_bin;
+    /* the share window is clipped at f_min: below it lies trend leakage,
+     * which must count against the share (in the total), never for it */
     double half = o.share_bins * out->resolution, peak = 0.0;
-    for (size_t i = 1; i < nb; i++) {
+    for (size_t i = ilo; i < nb; i++) {
         double f = (double)i * out->df_bin;
         if (fabs(f - fp) <= half) peak += P[i];
     }

@@ -49,7 +49,8 @@ typedef struct {
     int has_peak;       /* 0: no local maximum at f >= f_min (e.g. pure drift) */
     size_t i_peak;      /* bin of the highest local maximum at f >= f_min    */
     double f_peak;      /* its frequency, refined by a log-power parabola    */
-    double peak_share;  /* power within +-share_bins/T of f_peak / non-DC power */
+    double peak_share;  /* power within +-share_bins/T of f_peak (and at
+                           f >= f_min) over the non-DC power total_power   */
     double peak_amp;    /* amplitude of the sine carrying that power         */
     double total_power; /* sum of power[1..n_bins-1] (non-DC)                */
     double *power;      /* n_bins values, owned; cp_spectrum_release frees.
