@@ -5,6 +5,7 @@
 #include <fftw3.h>
 
 #include <limits.h>
+#include <stdarg.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,7 +28,7 @@ static const cp_threshold thresholds[CP_TH_COUNT_] = {
     [CP_TH_FLOOR] = {"floor", 0.25,
         "rule: unstable if the tip stays below floor*L over the final stretch (collapsed onto the floor)"},
     [CP_TH_WALL] = {"wall", 0.2,
-        "rule: unstable if the tip stays within wall*L of a side wall or the lid over the final stretch"},
+        "rule: unstable if the tip stays within wall*L of a side wall over the final stretch"},
     [CP_TH_STILL_AMP] = {"still_amp", 0.01,
         "rule: no swing with half peak-to-peak above still_amp*L means no sustained motion"},
     [CP_TH_DRIFT] = {"drift", 0.02,
@@ -454,14 +455,15 @@ cp_status cp_classify_post(const cp_tip_series *s, const double *th_in,
         else m->decay_ratio = m->pp_last > 0 ? INFINITY : 0.0;
     }
 
-    /* final stretch: highest tip height, largest wall gap, mean bend */
+    /* final stretch: highest tip height, largest side-wall gap, mean bend.
+     * The lid is not a contact: an upright post of L = 0.875 mm (Fig. 2A(iii))
+     * has its tip 0.14 L below a 1 mm lid and is stable. */
     size_t nend = (size_t)ceil(th[CP_TH_END_FRAC] * (double)nw - 1e-9);
     if (nend < 1) nend = 1;
     if (nend > nw) nend = nw;
     double hmax = -INFINITY, gmax = -INFINITY, bend = 0;
     for (size_t k = nw - nend; k < nw; k++) {
         double g = fmin(fmin(x[k], s->box[0] - x[k]), fmin(y[k], s->box[1] - y[k]));
-        g = fmin(g, s->box[2] - h[k]);
         hmax = fmax(hmax, h[k]);
         gmax = fmax(gmax, g);
         bend += hypot(x[k] - s->anchor[0], y[k] - s->anchor[1]);

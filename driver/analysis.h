@@ -167,7 +167,7 @@ typedef struct {
     double peak_share;  /* spectral peak share of h (0 if no peak)           */
     double h_end;       /* highest tip height over the final stretch / L     */
     double wall_gap_end;/* over the final stretch, the largest distance of the
-                           tip to its nearest side wall or the lid, / L      */
+                           tip to its nearest side wall (not the lid), / L   */
     double drift_end;   /* |tip displacement| over the last quarter of the
                            window from a least-squares line per axis, / L    */
     double bend_end;    /* mean lateral tip offset from the anchor over the

@@ -230,6 +230,12 @@ int main(int argc, char **argv)
     for (int i = 0; i < N; i++)
         if (q->t[i] >= TR) q->x[i] = 4.0 - 0.13;
     expect(q, CP_MODE_UNSTABLE, "wall", "tip pressed against a side wall");
+    /* the lid is not a wall: Fig. 2A(iii)'s L = 0.875 mm post, upright, has
+     * its tip 0.125 mm = 0.14 L below the 1 mm lid */
+    build(q, (shape){.hb = LEN, .sigma = 1e-5 * LEN}, 14);
+    for (int i = 0; i < N; i++) q->z[i] = 0.875; /* L includes the anchor height d */
+    q->s.length = 0.875;
+    expect(q, CP_MODE_STABLE, "still", "upright L = 0.875 mm post under a 1 mm lid");
 
     /* 3. monotone behaviour across thresholds */
     {
