@@ -34,6 +34,7 @@ typedef struct {
  * lateral position follows its height (a bent post's tip moves on an arc). */
 typedef struct {
     double hb, amp, tau, f, trend, sigma;
+    double relax, tau_r; /* + relax e^{-(t-TR)/tau_r}: a bend not yet settled */
 } shape;
 
 static void build(traj *q, shape p, uint64_t seed)
@@ -48,6 +49,7 @@ static void build(traj *q, shape p, uint64_t seed)
         } else {
             double s = t - TR, env = p.tau > 0 ? exp(-s / p.tau) : p.tau < 0 ? exp(s / -p.tau) : 1;
             h = p.hb + p.amp * env * sin(2 * M_PI * p.f * s) + p.trend * s;
+            if (p.tau_r > 0) h += p.relax * exp(-s / p.tau_r);
         }
         h += p.sigma * synth_gauss(&r);
         double lat = sqrt(fmax(LEN * LEN - h * h, 0.0));
@@ -177,6 +179,12 @@ int main(int argc, char **argv)
         cp_check_range(c.m.n_cycles, 14, 16, "oscillatory: cycles in 3.67 h at 13.9 min");
         cp_check_rel(c.m.amp_max, 0.1, 0.05, "oscillatory: swing amplitude = A/L");
     }
+    /* a transient chosen too short: the bend still relaxes by 0.05 L (tau
+     * 10 min) after it; the relaxation falls in the first segment only and
+     * lowers the ratio to ~0.92, still sustained */
+    build(q, (shape){.hb = 0.55 * LEN, .amp = 0.1 * LEN, .f = F0, .sigma = 3e-4 * LEN,
+                     .relax = 0.05 * LEN, .tau_r = 600}, 15);
+    expect(q, CP_MODE_OSCILLATORY, "sustained", "sustained sine on a relaxing bend");
     /* moderate decay: ratio e^{-(Tw - segment)/tau} ~ 0.45 */
     double tau_d = (Tw - 1.25 * P) / -log(0.45);
     build(q, (shape){.hb = 0.55 * LEN, .amp = 0.1 * LEN, .tau = tau_d, .f = F0,
