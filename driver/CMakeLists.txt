@@ -4,6 +4,10 @@ file(GLOB CP_DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 list(FILTER CP_DRIVER_SOURCES EXCLUDE REGEX "/main\\.c$")
 add_library(cpdriver STATIC ${CP_DRIVER_SOURCES})
 target_include_directories(cpdriver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${INIH_INCLUDE_DIR})
-target_link_libraries(cpdriver PUBLIC cpkernels ${INIH_LIBRARY} m)
+# HDF5 (run files) is private to the driver's sources: callers see no HDF5 types.
+target_include_directories(cpdriver PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(cpdriver PRIVATE ${HDF5_C_DEFINITIONS}
+  CP_VERSION_STRING="${PROJECT_VERSION}")
+target_link_libraries(cpdriver PUBLIC cpkernels ${INIH_LIBRARY} ${HDF5_LIBRARIES} m)
 # where the tests find the shipped scenarios
 set(CP_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "")
