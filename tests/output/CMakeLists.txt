@@ -2,3 +2,13 @@
 set(CP_OUT_SCRATCH ${CMAKE_CURRENT_BINARY_DIR}/scratch)
 cp_add_test(NAME test_output_checkpoint SOURCES test_checkpoint.c LABELS unit LIBS cpdriver
             ARGS ${CP_OUT_SCRATCH}/checkpoint TIMEOUT 300)
+
+# the run file: written by a C test, read back with h5py (layout as documented)
+cp_add_test(NAME test_output_write SOURCES test_output.c LABELS unit LIBS cpdriver
+            ARGS ${CP_OUT_SCRATCH}/run)
+set_tests_properties(test_output_write PROPERTIES FIXTURES_SETUP cp_output_runfile)
+add_test(NAME test_output_layout
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layout.py
+                 ${CP_OUT_SCRATCH}/run/run.h5)
+set_tests_properties(test_output_layout PROPERTIES LABELS unit
+                     FIXTURES_REQUIRED cp_output_runfile TIMEOUT 120)

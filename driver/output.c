@@ -1,0 +1,750 @@
+/* output.c — the HDF5 run file, its H5MD particle data and the XDMF index.
+ * Layout: output.h and driver/README.md. HDF5 never prints: its automatic
+ * error stack printing is off and each failure becomes a cp_status whose
+ * message names the file, the operation and HDF5's innermost reason. */
+#include "output.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <hdf5.h>
+
+#ifndef CP_VERSION_STRING
+#define CP_VERSION_STRING "unknown"
+#endif
+
+#define PATH_MAX_ 4096
+
+struct cp_output {
+    char path[PATH_MAX_], xmf[PATH_MAX_ + 8], h5name[PATH_MAX_];
+    hid_t file;
+    int n[3];
+    double dx, origin[3];
+    /* time series */
+    int ncols;
+    hid_t *cols;  /* one dataset per column */
+    long rows;
+    /* posts / H5MD */
+    int n_posts, n_beads;
+    int *beads;
+    char (*post_names)[CP_NAME_MAX];
+    hid_t pos_value, pos_step, pos_time;
+    long frames;
+    /* snapshots and the XDMF text of each */
+    long snaps;
+    char **snap_xml;
+    long cap_snaps;
+};
+
+/* ---- HDF5 errors -> cp_status ---------------------------------------------- */
+typedef struct {
+    char text[256];
+    int got;
+} h5_reason;
+
+static herr_t h5_walk(unsigned n, const H5E_error2_t *e, void *data)
+{
+    h5_reason *r = data;
+    if (!r->got && e->desc && e->desc[0]) { /* the innermost: the concrete cause */
+        snprintf(r->text, sizeof r->text, "%s", e->desc);
+        r->got = 1;
+    }
+    return 0;
+}
+
+static cp_status h5_fail(cp_msg *msg, const char *file, const char *what)
+{
+    h5_reason r = {{0}, 0};
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, h5_walk, &r);
+    H5Eclear2(H5E_DEFAULT);
+    return cp_fail(msg, CP_ERR_IO, "run file '%s': %s failed%s%s", file, what,
+                   r.got ? ": " : "", r.got ? r.text : "");
+}
+
+#define CP_H5(expr, what)                                                    \
+    do {                                                                       \
+        if ((expr) < 0) return h5_fail(msg, o->path, what);                    \
+    } while (0)
+
+/* ---- small attribute helpers (0 ok, <0 HDF5 error) -------------------------- */
+static hid_t str_type(void)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    return t;
+}
+
+static herr_t attr_write(hid_t obj, const char *name, hid_t ftype, hid_t mtype, int rank,
+                         const hsize_t *dims, const void *buf)
+{
+    hid_t sp = rank ? H5Screate_simple(rank, dims, NULL) : H5Screate(H5S_SCALAR);
+    if (sp < 0) return -1;
+    hid_t a = H5Acreate2(obj, name, ftype, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t e = a < 0 ? -1 : H5Awrite(a, mtype, buf);
+    if (a >= 0) H5Aclose(a);
+    H5Sclose(sp);
+    return e;
+}
+
+static herr_t attr_str(hid_t obj, const char *name, const char *s)
+{
+    hid_t t = str_type();
+    const char *p = s ? s : "";
+    herr_t e = attr_write(obj, name, t, t, 0, NULL, &p);
+    H5Tclose(t);
+    return e;
+}
+
+static herr_t attr_strs(hid_t obj, const char *name, int n, const char *const *s)
+{
+    hid_t t = str_type();
+    hsize_t d = (hsize_t)n;
+    herr_t e = attr_write(obj, name, t, t, 1, &d, s);
+    H5Tclose(t);
+    return e;
+}
+
+static herr_t attr_f64(hid_t obj, const char *name, double v)
+{
+    return attr_write(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, NULL, &v);
+}
+
+static herr_t attr_i64(hid_t obj, const char *name, long long v)
+{
+    return attr_write(obj, name, H5T_STD_I64LE, H5T_NATIVE_LLONG, 0, NULL, &v);
+}
+
+static herr_t attr_ints(hid_t obj, const char *name, int n, const int *v)
+{
+    hsize_t d = (hsize_t)n;
+    return attr_write(obj, name, H5T_STD_I32LE, H5T_NATIVE_INT, n ? 1 : 0, &d, v);
+}
+
+/* an empty, chunked, extendible dataset: dims[0] = 0 of unlimited */
+static hid_t extendible(hid_t loc, const char *name, hid_t ftype, int rank, const hsize_t *inner,
+                        hsize_t chunk_rows)
+{
+    hsize_t dims[4] = {0}, maxd[4] = {H5S_UNLIMITED}, chunk[4] = {chunk_rows};
+    for (int i = 1; i < rank; i++) dims[i] = maxd[i] = chunk[i] = inner[i - 1];
+    hid_t sp = H5Screate_simple(rank, dims, maxd);
+    hid_t pl = H5Pcreate(H5P_DATASET_CREATE);
+    hid_t d = -1;
+    if (sp >= 0 && pl >= 0 && H5Pset_chunk(pl, rank, chunk) >= 0)
+        d = H5Dcreate2(loc, name, ftype, sp, H5P_DEFAULT, pl, H5P_DEFAULT);
+    if (pl >= 0) H5Pclose(pl);
+    if (sp >= 0) H5Sclose(sp);
+    return d;
+}
+
+/* append one record (rank-1 inner dims) at row `at` */
+static herr_t append(hid_t d, hid_t mtype, int rank, const hsize_t *inner, hsize_t at,
+                     const void *buf)
+{
+    hsize_t dims[4] = {at + 1}, start[4] = {at}, count[4] = {1};
+    for (int i = 1; i < rank; i++) { dims[i] = count[i] = inner[i - 1]; start[i] = 0; }
+    if (H5Dset_extent(d, dims) < 0) return -1;
+    hid_t fs = H5Dget_space(d);
+    hid_t ms = H5Screate_simple(rank, count, NULL);
+    herr_t e = (fs < 0 || ms < 0) ? -1
+               : H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
+    if (e >= 0) e = H5Dwrite(d, mtype, ms, fs, H5P_DEFAULT, buf);
+    if (ms >= 0) H5Sclose(ms);
+    if (fs >= 0) H5Sclose(fs);
+    return e;
+}
+
+static herr_t write_full(hid_t loc, const char *name, hid_t ftype, hid_t mtype, int rank,
+                         const hsize_t *dims, const void *buf)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL);
+    if (sp < 0) return -1;
+    hid_t d = H5Dcreate2(loc, name, ftype, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t e = d < 0 ? -1 : H5Dwrite(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf);
+    if (d >= 0) H5Dclose(d);
+    H5Sclose(sp);
+    return e;
+}
+
+/* ---- writability probe ------------------------------------------------------ */
+static void dir_of(const char *path, char *dir, size_t n)
+{
+    snprintf(dir, n, "%s", path);
+    char *s = strrchr(dir, '/');
+    if (!s) snprintf(dir, n, ".");
+    else if (s == dir) dir[1] = 0;
+    else *s = 0;
+}
+
+cp_status cp_output_check_writable(const char *path, cp_msg *msg)
+{
+    if (!path || !path[0]) return cp_fail(msg, CP_ERR_PARAM, "output: empty file name");
+    if (strlen(path) >= PATH_MAX_ - 64)
+        return cp_fail(msg, CP_ERR_PARAM, "output: path longer than %d characters", PATH_MAX_ - 64);
+    char dir[PATH_MAX_], probe[PATH_MAX_ + 64];
+    dir_of(path, dir, sizeof dir);
+    struct stat st;
+    if (stat(dir, &st) != 0)
+        return cp_fail(msg, CP_ERR_IO, "output folder '%s' for '%s' is not usable: %s", dir, path,
+                       strerror(errno));
+    if (!S_ISDIR(st.st_mode))
+        return cp_fail(msg, CP_ERR_IO, "output folder '%s' for '%s' is not a folder", dir, path);
+    snprintf(probe, sizeof probe, "%s/.chemopost-probe-%ld", dir, (long)getpid());
+    int fd = open(probe, O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd < 0)
+        return cp_fail(msg, CP_ERR_IO, "cannot write into output folder '%s' (for '%s'): %s", dir,
+                       path, strerror(errno));
+    char block[4096] = {0};
+    ssize_t k = write(fd, block, sizeof block);
+    int err = k == (ssize_t)sizeof block ? 0 : (k < 0 ? errno : ENOSPC);
+    if (close(fd) != 0 && !err) err = errno;
+    unlink(probe);
+    if (err)
+        return cp_fail(msg, CP_ERR_IO, "cannot write into output folder '%s' (for '%s'): %s", dir,
+                       path, strerror(err));
+    return CP_OK;
+}
+
+/* ---- create ---------------------------------------------------------------- */
+static cp_status write_root(cp_output *o, const cp_output_info *in, cp_msg *msg)
+{
+    char date[64];
+    time_t now = time(NULL);
+    struct tm tm;
+    gmtime_r(&now, &tm);
+    strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    unsigned maj, min, rel;
+    H5get_libversion(&maj, &min, &rel);
+    char h5v[32];
+    snprintf(h5v, sizeof h5v, "%u.%u.%u", maj, min, rel);
+    CP_H5(attr_str(o->file, "chemopost_version", CP_VERSION_STRING), "writing attributes");
+    CP_H5(attr_str(o->file, "precision", CP_REAL_NAME), "writing attributes");
+    CP_H5(attr_i64(o->file, "threads", in->threads), "writing attributes");
+    CP_H5(attr_str(o->file, "created", date), "writing attributes");
+    CP_H5(attr_str(o->file, "hdf5_version", h5v), "writing attributes");
+    CP_H5(attr_str(o->file, "scenario", in->scenario_text), "writing the scenario text");
+    CP_H5(attr_str(o->file, "scenario_source", in->scenario_source), "writing attributes");
+    hsize_t three = 3;
+    double size[3] = {in->n[0] * in->dx, in->n[1] * in->dx, in->n[2] * in->dx};
+    CP_H5(attr_write(o->file, "cells", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &three, in->n),
+            "writing attributes");
+    CP_H5(attr_f64(o->file, "dx", in->dx), "writing attributes");
+    CP_H5(attr_write(o->file, "origin", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &three,
+                       in->origin), "writing attributes");
+    CP_H5(attr_write(o->file, "size", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &three, size),
+            "writing attributes");
+
+    hid_t g = H5Gcreate2(o->file, "parameters", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    CP_H5(g, "creating /parameters");
+    for (int i = 0; i < in->n_params; i++) {
+        const cp_derived *p = &in->params[i];
+        char nm[160];
+        if (!p->name[0] || strchr(p->name, '/')) continue;
+        if (H5Aexists(g, p->name) > 0) continue; /* first wins */
+        herr_t e = attr_f64(g, p->name, p->value);
+        snprintf(nm, sizeof nm, "%s.unit", p->name);
+        if (e >= 0) e = attr_str(g, nm, p->unit);
+        snprintf(nm, sizeof nm, "%s.description", p->name);
+        if (e >= 0) e = attr_str(g, nm, p->about);
+        if (e < 0) {
+            H5Gclose(g);
+            return h5_fail(msg, o->path, "writing /parameters");
+        }
+    }
+    H5Gclose(g);
+    return CP_OK;
+}
+
+static cp_status write_h5md(cp_output *o, const cp_output_info *in, cp_msg *msg)
+{
+    hid_t h = H5Gcreate2(o->file, "h5md", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    CP_H5(h, "creating /h5md");
+    int version[2] = {1, 1};
+    herr_t e = attr_ints(h, "version", 2, version);
+    hid_t a = H5Gcreate2(h, "author", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const char *author = in->author ? in->author : getenv("USER");
+    if (e >= 0) e = a < 0 ? -1 : attr_str(a, "name", author && author[0] ? author : "unknown");
+    if (a >= 0) H5Gclose(a);
+    hid_t c = H5Gcreate2(h, "creator", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (e >= 0) e = c < 0 ? -1 : attr_str(c, "name", "chemopost");
+    if (e >= 0) e = attr_str(c, "version", CP_VERSION_STRING);
+    if (c >= 0) H5Gclose(c);
+    H5Gclose(h);
+    CP_H5(e, "writing /h5md");
+
+    hid_t P = H5Gcreate2(o->file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t g = P < 0 ? -1 : H5Gcreate2(P, "posts", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (P >= 0) H5Gclose(P);
+    CP_H5(g, "creating /particles/posts");
+    /* box: a closed chamber has no periodic axis; edges are its size */
+    hid_t b = H5Gcreate2(g, "box", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const char *bnd[3];
+    for (int i = 0; i < 3; i++) bnd[i] = in->periodic[i] ? "periodic" : "none";
+    double edges[3] = {in->n[0] * in->dx, in->n[1] * in->dx, in->n[2] * in->dx};
+    hsize_t three = 3, nb = (hsize_t)o->n_beads;
+    int dim = 3;
+    e = b < 0 ? -1 : attr_write(b, "dimension", H5T_STD_I32LE, H5T_NATIVE_INT, 0, NULL, &dim);
+    if (e >= 0) e = attr_strs(b, "boundary", 3, bnd);
+    if (e >= 0) e = write_full(b, "edges", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &three, edges);
+    if (b >= 0) H5Gclose(b);
+    /* time-independent per-bead data: species = post index, id, radius */
+    int *species = malloc((size_t)o->n_beads * sizeof *species);
+    long long *id = malloc((size_t)o->n_beads * sizeof *id);
+    if (!species || !id) {
+        free(species);
+        free(id);
+        H5Gclose(g);
+        return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+    }
+    for (int p = 0, k = 0; p < o->n_posts; p++)
+        for (int j = 0; j < o->beads[p]; j++, k++) {
+            species[k] = p;
+            id[k] = k;
+        }
+    if (e >= 0) e = write_full(g, "species", H5T_STD_I32LE, H5T_NATIVE_INT, 1, &nb, species);
+    if (e >= 0) e = write_full(g, "id", H5T_STD_I64LE, H5T_NATIVE_LLONG, 1, &nb, id);
+    free(species);
+    free(id);
+    if (e >= 0) e = write_full(g, "radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, &nb,
+                               in->bead_radius);
+    if (e >= 0) {
+        hid_t r = H5Dopen2(g, "radius", H5P_DEFAULT);
+        e = r < 0 ? -1 : attr_str(r, "unit", "m");
+        if (r >= 0) H5Dclose(r);
+    }
+    const char **names = malloc((size_t)o->n_posts * sizeof *names);
+    if (names) {
+        for (int p = 0; p < o->n_posts; p++) names[p] = o->post_names[p];
+        if (e >= 0) e = attr_strs(g, "post_names", o->n_posts, names);
+        free(names);
+    }
+    if (e >= 0) e = attr_ints(g, "beads_per_post", o->n_posts, o->beads);
+    /* position: H5MD explicit time-dependent element */
+    hid_t pg = e < 0 ? -1 : H5Gcreate2(g, "position", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Gclose(g);
+    CP_H5(pg, "writing /particles/posts");
+    hsize_t inner[2] = {(hsize_t)o->n_beads, 3};
+    hsize_t rows = (hsize_t)(4096 / (o->n_beads * 3) + 1);
+    o->pos_value = extendible(pg, "value", H5T_IEEE_F64LE, 3, inner, rows);
+    o->pos_step = extendible(pg, "step", H5T_STD_I64LE, 1, NULL, 512);
+    o->pos_time = extendible(pg, "time", H5T_IEEE_F64LE, 1, NULL, 512);
+    e = (o->pos_value < 0 || o->pos_step < 0 || o->pos_time < 0) ? -1 : 0;
+    if (e >= 0) e = attr_str(o->pos_value, "unit", "m");
+    if (e >= 0) e = attr_str(o->pos_time, "unit", "s");
+    H5Gclose(pg);
+    CP_H5(e, "creating /particles/posts/position");
+    return CP_OK;
+}
+
+static void xmf_path(const char *path, char *out, size_t n)
+{
+    size_t L = strlen(path);
+    if (L > 3 && strcmp(path + L - 3, ".h5") == 0) snprintf(out, n, "%.*s.xmf", (int)(L - 3), path);
+    else if (L > 5 && strcmp(path + L - 5, ".hdf5") == 0)
+        snprintf(out, n, "%.*s.xmf", (int)(L - 5), path);
+    else snprintf(out, n, "%s.xmf", path);
+}
+
+static cp_status write_xmf(cp_output *o, cp_msg *msg);
+
+cp_status cp_output_create(cp_output **out, const char *path, const cp_output_info *in,
+                           cp_msg *msg)
+{
+    *out = NULL;
+    if (!in) return cp_fail(msg, CP_ERR_PARAM, "output: no info");
+    for (int i = 0; i < 3; i++)
+        if (in->n[i] < 1)
+            return cp_fail(msg, CP_ERR_PARAM, "output: lattice size %d x %d x %d is empty",
+                           in->n[0], in->n[1], in->n[2]);
+    if (!(in->dx > 0)) return cp_fail(msg, CP_ERR_PARAM, "output: dx = %g m must be > 0", in->dx);
+    if (in->n_posts < 0 || (in->n_posts > 0 && (!in->beads || !in->bead_radius)))
+        return cp_fail(msg, CP_ERR_PARAM, "output: %d posts need beads[] and bead_radius[]",
+                       in->n_posts);
+    CP_TRY(cp_output_check_writable(path, msg));
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+
+    cp_output *o = calloc(1, sizeof *o);
+    if (!o) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+    o->file = o->pos_value = o->pos_step = o->pos_time = -1;
+    snprintf(o->path, sizeof o->path, "%s", path);
+    xmf_path(path, o->xmf, sizeof o->xmf);
+    const char *base = strrchr(path, '/');
+    snprintf(o->h5name, sizeof o->h5name, "%s", base ? base + 1 : path);
+    memcpy(o->n, in->n, sizeof o->n);
+    memcpy(o->origin, in->origin, sizeof o->origin);
+    o->dx = in->dx;
+    o->n_posts = in->n_posts;
+    if (o->n_posts > 0) {
+        o->beads = malloc((size_t)o->n_posts * sizeof *o->beads);
+        o->post_names = calloc((size_t)o->n_posts, sizeof *o->post_names);
+        if (!o->beads || !o->post_names) {
+            cp_output_close(&o, NULL);
+            return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+        }
+        for (int p = 0; p < o->n_posts; p++) {
+            if (in->beads[p] < 1) {
+                cp_output_close(&o, NULL);
+                return cp_fail(msg, CP_ERR_PARAM, "output: post %d has %d beads", p, in->beads[p]);
+            }
+            o->beads[p] = in->beads[p];
+            o->n_beads += in->beads[p];
+            if (in->post_names && in->post_names[p])
+                snprintf(o->post_names[p], CP_NAME_MAX, "%s", in->post_names[p]);
+            else snprintf(o->post_names[p], CP_NAME_MAX, "post%d", p);
+        }
+    }
+
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (in->libver_latest) H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    else H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+    o->file = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    H5Pclose(fapl);
+    H5Pclose(fcpl);
+    cp_status s = o->file < 0 ? h5_fail(msg, path, "creating the file") : CP_OK;
+    if (s == CP_OK) s = write_root(o, in, msg);
+    if (s == CP_OK && o->n_posts > 0) s = write_h5md(o, in, msg);
+    if (s == CP_OK && H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0)
+        s = h5_fail(msg, path, "flushing");
+    if (s == CP_OK) s = write_xmf(o, msg);
+    if (s != CP_OK) {
+        cp_output_close(&o, NULL);
+        return s;
+    }
+    *out = o;
+    return CP_OK;
+}
+
+/* ---- time series ------------------------------------------------------------ */
+cp_status cp_output_define_timeseries(cp_output *o, const cp_output_column *cols, int n,
+                                      cp_msg *msg)
+{
+    if (!o) return cp_fail(msg, CP_ERR_STATE, "output: NULL");
+    if (o->cols) return cp_fail(msg, CP_ERR_STATE, "output: time series already declared");
+    if (n < 1 || !cols) return cp_fail(msg, CP_ERR_PARAM, "output: no time-series columns");
+    const char **names = malloc((size_t)n * sizeof *names);
+    o->cols = malloc((size_t)n * sizeof *o->cols);
+    if (!names || !o->cols) {
+        free(names);
+        return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+    }
+    for (int i = 0; i < n; i++) {
+        const char *nm = cols[i].name;
+        int bad = !nm || !nm[0] || strchr(nm, '/') || strcmp(nm, ".") == 0;
+        for (int j = 0; !bad && j < i; j++) bad = strcmp(names[j], nm) == 0;
+        if (bad) {
+            free(names);
+            free(o->cols);
+            o->cols = NULL;
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "output: time-series column %d name '%s' is empty, has '/' or repeats",
+                           i, nm ? nm : "(null)");
+        }
+        names[i] = nm;
+    }
+    hid_t g = H5Gcreate2(o->file, "timeseries", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t e = g < 0 ? -1 : attr_strs(g, "columns", n, names);
+    free(names);
+    o->ncols = 0;
+    for (int i = 0; e >= 0 && i < n; i++) {
+        o->cols[i] = extendible(g, cols[i].name, H5T_IEEE_F64LE, 1, NULL, 512);
+        if (o->cols[i] < 0) { e = -1; break; }
+        o->ncols++;
+        e = attr_str(o->cols[i], "unit", cols[i].unit ? cols[i].unit : "1");
+        if (e >= 0) e = attr_str(o->cols[i], "description", cols[i].description);
+        if (e >= 0) e = attr_i64(o->cols[i], "column", i);
+    }
+    if (g >= 0) H5Gclose(g);
+    CP_H5(e, "creating /timeseries");
+    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
+    return CP_OK;
+}
+
+cp_status cp_output_append_row(cp_output *o, const double *values, cp_msg *msg)
+{
+    if (!o || !o->cols)
+        return cp_fail(msg, CP_ERR_STATE, "output: append_row before define_timeseries");
+    for (int i = 0; i < o->ncols; i++)
+        CP_H5(append(o->cols[i], H5T_NATIVE_DOUBLE, 1, NULL, (hsize_t)o->rows, &values[i]),
+                "appending a time-series row");
+    o->rows++;
+    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
+    return CP_OK;
+}
+
+cp_status cp_output_write_beads(cp_output *o, long step, double time, const double *pos,
+                                cp_msg *msg)
+{
+    if (!o || o->n_posts == 0)
+        return cp_fail(msg, CP_ERR_STATE, "output: bead positions written but the run has no posts");
+    hsize_t inner[2] = {(hsize_t)o->n_beads, 3};
+    long long st = step;
+    CP_H5(append(o->pos_value, H5T_NATIVE_DOUBLE, 3, inner, (hsize_t)o->frames, pos),
+            "appending bead positions");
+    CP_H5(append(o->pos_step, H5T_NATIVE_LLONG, 1, NULL, (hsize_t)o->frames, &st),
+            "appending bead positions");
+    CP_H5(append(o->pos_time, H5T_NATIVE_DOUBLE, 1, NULL, (hsize_t)o->frames, &time),
+            "appending bead positions");
+    o->frames++;
+    return CP_OK;
+}
+
+cp_status cp_output_flush(cp_output *o, cp_msg *msg)
+{
+    if (!o) return cp_fail(msg, CP_ERR_STATE, "output: NULL");
+    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
+    return CP_OK;
+}
+
+long cp_output_rows(const cp_output *o) { return o ? o->rows : 0; }
+long cp_output_snapshots(const cp_output *o) { return o ? o->snaps : 0; }
+long cp_output_frames(const cp_output *o) { return o ? o->frames : 0; }
+const char *cp_output_xdmf_path(const cp_output *o) { return o ? o->xmf : NULL; }
+
+/* ---- snapshots and XDMF ------------------------------------------------------ */
+/* growable string */
+typedef struct {
+    char *s;
+    size_t n, cap;
+    int oom;
+} sbuf;
+
+static void sb_printf(sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void sb_printf(sbuf *b, const char *fmt, ...)
+{
+    if (b->oom) return;
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        size_t room = b->cap - b->n;
+        int k = vsnprintf(b->s ? b->s + b->n : NULL, room, fmt, ap);
+        va_end(ap);
+        if (k < 0) { b->oom = 1; return; }
+        if ((size_t)k < room) { b->n += (size_t)k; return; }
+        size_t cap = (b->cap + (size_t)k + 1) * 2;
+        char *p = realloc(b->s, cap);
+        if (!p) { b->oom = 1; return; }
+        b->s = p;
+        b->cap = cap;
+    }
+}
+
+/* XML-escape the few characters a name may hold */
+static const char *xesc(const char *in, char *buf, size_t n)
+{
+    size_t k = 0;
+    for (; *in && k + 7 < n; in++) {
+        const char *r = *in == '&' ? "&amp;" : *in == '<' ? "&lt;" : *in == '>' ? "&gt;"
+                        : *in == '"' ? "&quot;" : NULL;
+        if (r) { memcpy(buf + k, r, strlen(r)); k += strlen(r); }
+        else buf[k++] = *in;
+    }
+    buf[k] = 0;
+    return buf;
+}
+
+static cp_status write_xmf(cp_output *o, cp_msg *msg)
+{
+    char tmp[PATH_MAX_ + 16];
+    snprintf(tmp, sizeof tmp, "%s.tmp", o->xmf);
+    FILE *f = fopen(tmp, "w");
+    if (!f)
+        return cp_fail(msg, CP_ERR_IO, "XDMF file '%s': cannot create: %s", tmp, strerror(errno));
+    fprintf(f, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+               "<Xdmf Version=\"2.0\">\n <Domain>\n"
+               "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+    for (long i = 0; i < o->snaps; i++) fputs(o->snap_xml[i], f);
+    fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
+    int err = ferror(f) ? EIO : 0;
+    if (fflush(f) != 0 && !err) err = errno;
+    if (fsync(fileno(f)) != 0 && !err && errno != EINVAL) err = errno;
+    if (fclose(f) != 0 && !err) err = errno;
+    if (err) {
+        unlink(tmp);
+        return cp_fail(msg, CP_ERR_IO, "XDMF file '%s': writing failed: %s", tmp, strerror(err));
+    }
+    if (rename(tmp, o->xmf) != 0) {
+        err = errno;
+        unlink(tmp);
+        return cp_fail(msg, CP_ERR_IO, "XDMF file: renaming '%s' to '%s' failed: %s", tmp, o->xmf,
+                       strerror(err));
+    }
+    return CP_OK;
+}
+
+/* the XDMF grid of snapshot idx */
+static char *snap_xml(const cp_output *o, long idx, double time, const cp_output_field *f, int nf)
+{
+    sbuf b = {0};
+    char e1[256], e2[PATH_MAX_ * 2];
+    const char *h5 = xesc(o->h5name, e2, sizeof e2);
+    int nx = o->n[0], ny = o->n[1], nz = o->n[2];
+    sb_printf(&b, "   <Grid Name=\"snapshot_%06ld\" GridType=\"Collection\" "
+                  "CollectionType=\"Spatial\">\n    <Time Value=\"%.17g\"/>\n", idx, time);
+    sb_printf(&b, "    <Grid Name=\"fluid\" GridType=\"Uniform\">\n"
+                  "     <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"%d %d %d\"/>\n"
+                  "     <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
+                  "      <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" "
+                  "Format=\"XML\">%.17g %.17g %.17g</DataItem>\n"
+                  "      <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" "
+                  "Format=\"XML\">%.17g %.17g %.17g</DataItem>\n     </Geometry>\n",
+              nz, ny, nx, o->origin[2] + 0.5 * o->dx, o->origin[1] + 0.5 * o->dx,
+              o->origin[0] + 0.5 * o->dx, o->dx, o->dx, o->dx);
+    for (int i = 0; i < nf; i++) {
+        const char *nm = xesc(f[i].name, e1, sizeof e1);
+        int prec = f[i].dtype == CP_OUT_F32 ? 4 : 8;
+        if (f[i].ncomp == 3)
+            sb_printf(&b, "     <Attribute Name=\"%s\" AttributeType=\"Vector\" Center=\"Node\">\n"
+                          "      <DataItem Dimensions=\"%d %d %d 3\" NumberType=\"Float\" "
+                          "Precision=\"%d\" Format=\"HDF\">%s:/fields/%06ld/%s</DataItem>\n"
+                          "     </Attribute>\n", nm, nz, ny, nx, prec, h5, idx, nm);
+        else
+            sb_printf(&b, "     <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+                          "      <DataItem Dimensions=\"%d %d %d\" NumberType=\"Float\" "
+                          "Precision=\"%d\" Format=\"HDF\">%s:/fields/%06ld/%s</DataItem>\n"
+                          "     </Attribute>\n", nm, nz, ny, nx, prec, h5, idx, nm);
+    }
+    sb_printf(&b, "    </Grid>\n");
+    for (int p = 0, off = 0; p < o->n_posts; off += o->beads[p], p++) {
+        int nb = o->beads[p];
+        sb_printf(&b, "    <Grid Name=\"%s\" GridType=\"Uniform\">\n"
+                      "     <Topology TopologyType=\"Polyline\" NodesPerElement=\"%d\" "
+                      "NumberOfElements=\"1\"/>\n"
+                      "     <Geometry GeometryType=\"XYZ\">\n"
+                      "      <DataItem ItemType=\"HyperSlab\" Dimensions=\"%d 3\" "
+                      "Type=\"HyperSlab\">\n"
+                      "       <DataItem Dimensions=\"3 2\" NumberType=\"Int\" Format=\"XML\">"
+                      "%d 0 1 1 %d 3</DataItem>\n"
+                      "       <DataItem Dimensions=\"%d 3\" NumberType=\"Float\" Precision=\"8\" "
+                      "Format=\"HDF\">%s:/fields/%06ld/bead_position</DataItem>\n"
+                      "      </DataItem>\n     </Geometry>\n"
+                      "     <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+                      "      <DataItem ItemType=\"HyperSlab\" Dimensions=\"%d\" "
+                      "Type=\"HyperSlab\">\n"
+                      "       <DataItem Dimensions=\"3 1\" NumberType=\"Int\" Format=\"XML\">"
+                      "%d 1 %d</DataItem>\n"
+                      "       <DataItem Dimensions=\"%d\" NumberType=\"Float\" Precision=\"8\" "
+                      "Format=\"HDF\">%s:/particles/posts/radius</DataItem>\n"
+                      "      </DataItem>\n     </Attribute>\n    </Grid>\n",
+                  xesc(o->post_names[p], e1, sizeof e1), nb, nb, off, nb, o->n_beads, h5, idx,
+                  nb, off, nb, o->n_beads, h5);
+    }
+    sb_printf(&b, "   </Grid>\n");
+    if (b.oom) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
+}
+
+cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_output_field *f,
+                             int nf, const double *bead_pos, cp_msg *msg)
+{
+    if (!o) return cp_fail(msg, CP_ERR_STATE, "output: NULL");
+    if (o->n_posts > 0 && !bead_pos)
+        return cp_fail(msg, CP_ERR_PARAM, "output: snapshot needs the bead positions");
+    for (int i = 0; i < nf; i++) {
+        const char *nm = f[i].name;
+        if (!nm || !nm[0] || strchr(nm, '/') || strcmp(nm, "bead_position") == 0 ||
+            (f[i].ncomp != 1 && f[i].ncomp != 3) || !f[i].data[0] ||
+            (f[i].ncomp == 3 && (!f[i].data[1] || !f[i].data[2])))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "output: snapshot field %d ('%s') needs a name without '/', ncomp 1 "
+                           "or 3 and that many arrays", i, nm ? nm : "(null)");
+    }
+    if (o->snaps == o->cap_snaps) {
+        long cap = o->cap_snaps ? 2 * o->cap_snaps : 64;
+        char **p = realloc(o->snap_xml, (size_t)cap * sizeof *p);
+        if (!p) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+        o->snap_xml = p;
+        o->cap_snaps = cap;
+    }
+    char name[64];
+    hid_t F = H5Lexists(o->file, "fields", H5P_DEFAULT) > 0
+                  ? H5Gopen2(o->file, "fields", H5P_DEFAULT)
+                  : H5Gcreate2(o->file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    CP_H5(F, "creating /fields");
+    snprintf(name, sizeof name, "%06ld", o->snaps);
+    hid_t g = H5Gcreate2(F, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Gclose(F);
+    CP_H5(g, "creating a snapshot group");
+    herr_t e = attr_f64(g, "time", time);
+    if (e >= 0) e = attr_str(g, "time_unit", "s");
+    if (e >= 0) e = attr_i64(g, "step", step);
+    size_t nc = (size_t)o->n[0] * (size_t)o->n[1] * (size_t)o->n[2];
+    for (int i = 0; e >= 0 && i < nf; i++) {
+        hsize_t dims[4] = {(hsize_t)o->n[2], (hsize_t)o->n[1], (hsize_t)o->n[0], 3};
+        int f32 = f[i].dtype == CP_OUT_F32;
+        hid_t ft = f32 ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;
+        hid_t mt = f32 ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE;
+        size_t es = f32 ? sizeof(float) : sizeof(double);
+        if (f[i].ncomp == 1) {
+            e = write_full(g, f[i].name, ft, mt, 3, dims, f[i].data[0]);
+        } else {
+            /* interleave the three component arrays into [nz][ny][nx][3] */
+            char *buf = malloc(3 * nc * es);
+            if (!buf) {
+                H5Gclose(g);
+                return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory for field '%s'",
+                               f[i].name);
+            }
+            for (int c = 0; c < 3; c++) {
+                const char *src = f[i].data[c];
+                for (size_t k = 0; k < nc; k++) memcpy(buf + (3 * k + (size_t)c) * es, src + k * es, es);
+            }
+            e = write_full(g, f[i].name, ft, mt, 4, dims, buf);
+            free(buf);
+        }
+        if (e >= 0) {
+            hid_t d = H5Dopen2(g, f[i].name, H5P_DEFAULT);
+            e = d < 0 ? -1 : attr_str(d, "unit", f[i].unit ? f[i].unit : "1");
+            if (d >= 0) H5Dclose(d);
+        }
+    }
+    if (e >= 0 && o->n_posts > 0) {
+        hsize_t bd[2] = {(hsize_t)o->n_beads, 3};
+        e = write_full(g, "bead_position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 2, bd, bead_pos);
+        if (e >= 0) {
+            hid_t d = H5Dopen2(g, "bead_position", H5P_DEFAULT);
+            e = d < 0 ? -1 : attr_str(d, "unit", "m");
+            if (d >= 0) H5Dclose(d);
+        }
+    }
+    H5Gclose(g);
+    CP_H5(e, "writing a snapshot");
+    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
+    char *xml = snap_xml(o, o->snaps, time, f, nf);
+    if (!xml) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+    o->snap_xml[o->snaps++] = xml;
+    return write_xmf(o, msg);
+}
+
+cp_status cp_output_close(cp_output **op, cp_msg *msg)
+{
+    if (!op || !*op) return CP_OK;
+    cp_output *o = *op;
+    cp_status s = CP_OK;
+    for (int i = 0; i < o->ncols; i++) H5Dclose(o->cols[i]);
+    if (o->pos_value >= 0) H5Dclose(o->pos_value);
+    if (o->pos_step >= 0) H5Dclose(o->pos_step);
+    if (o->pos_time >= 0) H5Dclose(o->pos_time);
+    if (o->file >= 0) {
+        if (H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) s = h5_fail(msg, o->path, "flushing");
+        if (H5Fclose(o->file) < 0 && s == CP_OK) s = h5_fail(msg, o->path, "closing");
+    }
+    for (long i = 0; i < o->snaps; i++) free(o->snap_xml[i]);
+    free(o->snap_xml);
+    free(o->cols);
+    free(o->beads);
+    free(o->post_names);
+    free(o);
+    *op = NULL;
+    return s;
+}

@@ -1,0 +1,134 @@
+/* output.h — the run file: one HDF5 file per run, plus an XDMF index of its
+ * field snapshots for ParaView. The layout is tabulated in driver/README.md.
+ *
+ *   /                  attrs chemopost_version, precision, threads, created
+ *                      (ISO 8601 UTC), hdf5_version, scenario (INI text),
+ *                      scenario_source
+ *   /parameters        attrs NAME = value (float64), NAME.unit, NAME.description
+ *   /timeseries/NAME   float64[rows], extendible; attrs unit, description,
+ *                      column (its index); group attr columns = names in order
+ *   /fields/NNNNNN/    one group per snapshot, attrs time [s], step; datasets
+ *                      [nz][ny][nx] (scalars) or [nz][ny][nx][3] (vectors) of
+ *                      cell centres, x fastest, attr unit; bead_position
+ *                      [beads][3] m
+ *   /h5md, /particles/posts/...   bead trajectories in H5MD 1.1
+ *
+ * Time series are named 1-D datasets rather than one 2-D table: h5py users
+ * read f["timeseries/time"][:] with the unit in .attrs["unit"], no column
+ * lookup, and a pandas DataFrame is one dict comprehension away.
+ *
+ * Crash consistency (measured by tests/output/test_output_kill.c): the file
+ * uses the HDF5 1.8 object format (libver bounds v18..v18), not "latest":
+ * 1.10's superblock v3 marks the file "open for writing" and a file left by a
+ * killed writer then refuses to open until h5clear -s is run. SWMR would fix
+ * that but forbids creating objects after it starts, and every snapshot is a
+ * new group. Every cp_output_append_row, cp_output_snapshot and
+ * cp_output_flush ends with H5Fflush, so a killed run leaves a file readable
+ * up to its last flush (see the README for what the test found).
+ */
+#ifndef CP_OUTPUT_H
+#define CP_OUTPUT_H
+
+#include "cp_common.h"
+#include "scenario.h"
+
+typedef struct cp_output cp_output;
+
+/* What the run file records at creation. Pointers are read during
+ * cp_output_create only, except as noted. */
+typedef struct {
+    const char *scenario_text;   /* INI text of the run (after overrides)   */
+    const char *scenario_source; /* where it came from; NULL = ""           */
+    const cp_derived *params;    /* derived numbers (cp_derived_list.items) */
+    int n_params;
+    int threads;                 /* OpenMP threads of the run               */
+    /* lattice of the field snapshots: cell (i,j,k) has its centre at
+     * origin + (i + 1/2, j + 1/2, k + 1/2) dx */
+    int n[3];                    /* cells along x, y, z                     */
+    double dx;                   /* m                                       */
+    double origin[3];            /* m, the chamber corner (usually 0)       */
+    int periodic[3];             /* H5MD box boundary per axis              */
+    /* posts: n_posts chains; post p has beads[p] beads; bead_radius holds
+     * sum(beads) radii [m] in post order. n_posts = 0: no /particles. */
+    int n_posts;
+    const int *beads;
+    const char *const *post_names;
+    const double *bead_radius;
+    const char *author;          /* H5MD author name; NULL = $USER or "unknown" */
+    int libver_latest;           /* 1: HDF5 "latest" format (superblock v3); only
+                                    for the crash measurement, keep 0 */
+} cp_output_info;
+
+/* One time-series column. name must not contain '/'. */
+typedef struct {
+    const char *name;        /* "time", "post.passive.tip_x", "C_mean.H2O2" */
+    const char *unit;        /* "s", "m", "m/s", "mM", "mol"                */
+    const char *description; /* one line; NULL = ""                         */
+} cp_output_column;
+
+typedef enum { CP_OUT_F64 = 0, CP_OUT_F32 = 1 } cp_out_dtype;
+
+/* One field of a snapshot: ncomp = 1 (data[0]) or 3 (data[0..2], the x, y, z
+ * components, stored interleaved as [nz][ny][nx][3]). Each array holds
+ * nx*ny*nz values, index x + nx*(y + ny*z), in SI units. */
+typedef struct {
+    const char *name;        /* "u", "rho", "C.H2O2"  */
+    const char *unit;        /* "m/s", "kg/m^3", "mM" */
+    int ncomp;
+    cp_out_dtype dtype;
+    const void *data[3];
+} cp_output_field;
+
+/* Check that a file can be created next to path (creates and removes a
+ * probe file in path's folder), before a run starts. Errors: CP_ERR_IO
+ * naming the folder and the reason (missing, not writable, read-only file
+ * system, disk full). */
+cp_status cp_output_check_writable(const char *path, cp_msg *msg);
+
+/* Create (truncate) the run file path (and path with .h5 replaced by .xmf,
+ * or + ".xmf"), write the root attributes, /parameters and, with posts,
+ * /h5md and /particles. Calls cp_output_check_writable first. Errors:
+ * CP_ERR_PARAM (bad info), CP_ERR_IO (names the file and HDF5's reason),
+ * CP_ERR_NOMEM. *out is NULL on error. */
+cp_status cp_output_create(cp_output **out, const char *path, const cp_output_info *info,
+                           cp_msg *msg);
+
+/* Declare the time-series columns (once, before the first row). Errors:
+ * CP_ERR_STATE (already declared), CP_ERR_PARAM (empty, '/' or repeated
+ * name), CP_ERR_IO. */
+cp_status cp_output_define_timeseries(cp_output *o, const cp_output_column *cols, int n,
+                                      cp_msg *msg);
+
+/* Append one row (n values in column order) and flush the file. */
+cp_status cp_output_append_row(cp_output *o, const double *values, cp_msg *msg);
+
+/* Append one H5MD frame: bead positions [sum(beads)][3] in m, post order.
+ * Does not flush: call it before cp_output_append_row of the same output
+ * interval (or call cp_output_flush). Errors: CP_ERR_STATE (no posts),
+ * CP_ERR_IO. */
+cp_status cp_output_write_beads(cp_output *o, long step, double time, const double *pos,
+                                cp_msg *msg);
+
+/* Write snapshot /fields/NNNNNN (NNNNNN = 0, 1, ...) with the nf fields and,
+ * if there are posts, bead_pos [sum(beads)][3] (m; required then), flush,
+ * and rewrite the .xmf (tmp + rename, so it is always complete). Errors:
+ * CP_ERR_PARAM (bad field), CP_ERR_IO, CP_ERR_NOMEM. */
+cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_output_field *f,
+                             int nf, const double *bead_pos, cp_msg *msg);
+
+/* H5Fflush: everything written so far reaches the file. */
+cp_status cp_output_flush(cp_output *o, cp_msg *msg);
+
+/* Number of rows / snapshots / H5MD frames written so far. */
+long cp_output_rows(const cp_output *o);
+long cp_output_snapshots(const cp_output *o);
+long cp_output_frames(const cp_output *o);
+
+/* Path of the XDMF file. */
+const char *cp_output_xdmf_path(const cp_output *o);
+
+/* Flush, close the file, free *o, set it to NULL (NULL is fine). Errors:
+ * CP_ERR_IO if the last flush or close fails (the object is freed anyway). */
+cp_status cp_output_close(cp_output **o, cp_msg *msg);
+
+#endif /* CP_OUTPUT_H */
