@@ -12,3 +12,10 @@ add_test(NAME test_output_layout
                  ${CP_OUT_SCRATCH}/run/run.h5)
 set_tests_properties(test_output_layout PROPERTIES LABELS unit
                      FIXTURES_REQUIRED cp_output_runfile TIMEOUT 120)
+
+# SIGKILL a writer of the run file at random moments; the HDF5 C API is
+# linked directly here to read the killed file without the output layer
+cp_add_test(NAME test_output_kill SOURCES test_output_kill.c LABELS unit LIBS cpdriver
+            ARGS ${CP_OUT_SCRATCH}/kill TIMEOUT 300)
+target_include_directories(test_output_kill PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(test_output_kill PRIVATE ${HDF5_C_DEFINITIONS})

@@ -1,0 +1,189 @@
+/* test_output_kill.c — crash consistency of the run file, measured.
+ *
+ * A forked child writes a run file: per output interval one H5MD frame and
+ * one time-series row (cp_output_append_row flushes), every 4th row a field
+ * snapshot (new groups: the metadata-heavy case). After each completed
+ * append it reports the row count through a pipe. The parent SIGKILLs it
+ * after a random 20..250 ms, then opens the file with the C API (and, every
+ * few rounds, with h5py) and checks that at least the reported rows are
+ * there with the right values.
+ *
+ * Asserted for the format the driver uses (HDF5 1.8 objects, "v18"); the
+ * "latest" format (superblock v3) is measured and reported only, because
+ * HDF5 1.10 refuses to open such a file after a crash without h5clear -s.
+ * argv[1]: scratch folder. */
+#include "cp_test.h"
+#include "output.h"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#define NCOL 10
+#define N3 12
+
+static void make_dirs(const char *dir)
+{
+    char p[1024];
+    snprintf(p, sizeof p, "%s", dir);
+    for (char *c = p + 1; *c; c++)
+        if (*c == '/') { *c = 0; mkdir(p, 0755); *c = '/'; }
+    mkdir(p, 0755);
+}
+
+static void writer(const char *path, int latest, int fd)
+{
+    int beads[2] = {5, 5};
+    double radius[10] = {0};
+    cp_output_info in = {0};
+    in.scenario_text = "[run]\n";
+    in.n[0] = in.n[1] = in.n[2] = N3;
+    in.dx = 1e-4;
+    in.n_posts = 2;
+    in.beads = beads;
+    in.bead_radius = radius;
+    in.libver_latest = latest;
+    cp_output *o;
+    cp_msg m;
+    if (cp_output_create(&o, path, &in, &m) != CP_OK) _exit(2);
+    cp_output_column cols[NCOL];
+    char names[NCOL][16];
+    for (int i = 0; i < NCOL; i++) {
+        snprintf(names[i], sizeof names[i], i ? "c%d" : "time", i);
+        cols[i].name = names[i];
+        cols[i].unit = "1";
+        cols[i].description = NULL;
+    }
+    if (cp_output_define_timeseries(o, cols, NCOL, &m) != CP_OK) _exit(2);
+    static double field[N3 * N3 * N3];
+    double pos[10][3] = {{0}};
+    for (long k = 0;; k++) {
+        for (int b = 0; b < 10; b++) pos[b][0] = (double)k;
+        if (cp_output_write_beads(o, k, (double)k, &pos[0][0], &m) != CP_OK) _exit(3);
+        double row[NCOL];
+        for (int i = 0; i < NCOL; i++) row[i] = (double)k + 1000.0 * i;
+        if (cp_output_append_row(o, row, &m) != CP_OK) _exit(3);
+        long done = k + 1;
+        if (write(fd, &done, sizeof done) != (ssize_t)sizeof done) _exit(4);
+        if (k % 4 == 3) {
+            for (int c = 0; c < N3 * N3 * N3; c++) field[c] = (double)k;
+            cp_output_field f[1] = {{"rho", "kg/m^3", 1, CP_OUT_F64, {field}}};
+            if (cp_output_snapshot(o, k, (double)k, f, 1, &pos[0][0], &m) != CP_OK) _exit(3);
+        }
+    }
+}
+
+/* rows (>= 0) readable and correct in the file, or -1 (cannot open) /
+ * -2 (opened, but data missing or wrong) */
+static long check_file(const char *path, long reported)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) return -1;
+    long result = -2;
+    hid_t d = H5Dopen2(f, "timeseries/c9", H5P_DEFAULT);
+    hid_t v = H5Dopen2(f, "particles/posts/position/value", H5P_DEFAULT);
+    if (d >= 0 && v >= 0) {
+        hid_t sp = H5Dget_space(d);
+        hsize_t n = 0;
+        H5Sget_simple_extent_dims(sp, &n, NULL);
+        H5Sclose(sp);
+        double *buf = malloc((n ? n : 1) * sizeof *buf);
+        if (buf && (long)n >= reported &&
+            H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0) {
+            result = (long)n;
+            for (hsize_t i = 0; i < n; i++)
+                if (buf[i] != (double)i + 9000.0) result = -2;
+        }
+        free(buf);
+        hsize_t vd[3] = {0};
+        sp = H5Dget_space(v);
+        H5Sget_simple_extent_dims(sp, vd, NULL);
+        H5Sclose(sp);
+        if ((long)vd[0] < reported) result = -2;
+    }
+    if (d >= 0) H5Dclose(d);
+    if (v >= 0) H5Dclose(v);
+    H5Fclose(f);
+    return result;
+}
+
+static void run(const char *dir, int latest, int rounds, int assert_all)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/kill-%s.h5", dir, latest ? "latest" : "v18");
+    int ok = 0, unopenable = 0, damaged = 0, py_ok = 0, py_tried = 0, early = 0;
+    long min_extra = 1L << 30, max_rows = 0;
+    for (int r = 0; r < rounds; r++) {
+        int p[2];
+        if (pipe(p) != 0) return;
+        pid_t pid = fork();
+        if (pid == 0) {
+            close(p[0]);
+            writer(path, latest, p[1]);
+        }
+        close(p[1]);
+        struct timespec ts = {0, (long)(rand() % 231 + 20) * 1000000L};
+        nanosleep(&ts, NULL);
+        kill(pid, SIGKILL);
+        int st;
+        waitpid(pid, &st, 0);
+        long reported = 0, x;
+        while (read(p[0], &x, sizeof x) == (ssize_t)sizeof x) reported = x;
+        close(p[0]);
+        long rows = check_file(path, reported);
+        if (reported == 0) {
+            early++; /* killed before its first flushed row: nothing promised */
+            continue;
+        }
+        if (rows >= 0) {
+            ok++;
+            if (rows - reported < min_extra) min_extra = rows - reported;
+            if (rows > max_rows) max_rows = rows;
+        } else if (rows == -1) {
+            unopenable++;
+        } else {
+            damaged++;
+        }
+        if (rows >= 0 && r % 5 == 0) {
+            char cmd[1400];
+            snprintf(cmd, sizeof cmd,
+                     "/usr/bin/python3 -c \"import h5py,sys; f=h5py.File('%s','r'); "
+                     "n=f['timeseries/time'].shape[0]; sys.exit(0 if n>=%ld and "
+                     "list(f['timeseries/time'][:])==list(range(n)) else 1)\"",
+                     path, reported);
+            py_tried++;
+            if (system(cmd) == 0) py_ok++;
+        }
+    }
+    H5Eclear2(H5E_DEFAULT);
+    printf("  %s format: %d rounds (%d killed before the first row): %d readable with every "
+           "reported row (min %ld rows beyond the last report), %d cannot be opened, %d opened "
+           "but short/wrong; up to %ld rows; h5py read %d of %d\n",
+           latest ? "latest" : "v18", rounds, early, ok, ok ? min_extra : 0L, unopenable,
+           damaged, max_rows, py_ok, py_tried);
+    if (assert_all) {
+        cp_check(ok == rounds - early && ok > rounds / 2,
+                 "%s: after SIGKILL the file opens and holds every flushed row (%d/%d)",
+                 latest ? "latest" : "v18", ok, rounds - early);
+        cp_check(py_ok == py_tried, "%s: h5py reads the killed file (%d/%d)",
+                 latest ? "latest" : "v18", py_ok, py_tried);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = argc > 1 ? argv[1] : ".";
+    make_dirs(dir);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    srand((unsigned)time(NULL) ^ (unsigned)getpid());
+    run(dir, 0, 40, 1);
+    run(dir, 1, 10, 0); /* measured, reported, not asserted */
+    return cp_test_finish();
+}
