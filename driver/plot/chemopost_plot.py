@@ -136,7 +136,8 @@ def plot_run(args):
         except figures.Skip as e:
             skip("tip", e, p)
         try:
-            done("traj", figures.fig_traj(run, p, os.path.join(out, "%s_traj_%s.png" % (stem, _safe(p)))), p)
+            done("traj", figures.fig_traj(run, p, os.path.join(out, "%s_traj_%s.png" % (stem, _safe(p))),
+                                               transient), p)
         except figures.Skip as e:
             skip("traj", e, p)
 

@@ -13,6 +13,7 @@ run lacks the data the figure needs, so the caller can note it and go on.
 import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.lines import Line2D
+from mpl_toolkits.axes_grid1 import make_axes_locatable
 
 import style
 from spectrum import tip_spectrum
@@ -64,25 +65,22 @@ def fig_tip(run, post, transient, path):
         a1.axvspan(t[0] * fs, t0 * fs, color="0.9", zorder=0)
         a1.text(0.5 * (t[0] + t0) * fs, 0.02, "transient", transform=a1.get_xaxis_transform(),
                 ha="center", va="bottom", fontsize=9, color="0.35")
-    L = None
-    sl = None
-    try:
-        sl = run.bead_slice(post)
-    except Exception:
-        pass
     a1.set_xlabel("time t (%s)" % tu)
     a1.set_ylabel("tip height h (mm)")
     a1.set_xlim(t[0] * fs, t[-1] * fs)
-    a1.set_title("post %s (%s): tip height" % (post, run.coating.get(post, "none")))
+    coat = run.coating.get(post, "none")
+    a1.set_title("post %s (%s): tip height" % (post, "passive" if run.is_passive(post) else coat))
     fm = sp.f * 1e3
-    a2.plot(fm, sp.P * MM * MM, color="k", lw=1.2)
-    fmax = min(fm[-1], max(10 * sp.f_peak * 1e3, 20 * sp.resolution * 1e3)
+    a2.plot(fm, sp.P * 1e12, color="k", lw=1.2)
+    fmax = min(fm[-1], max(4 * sp.f_peak * 1e3, 16 * sp.resolution * 1e3)
                if np.isfinite(sp.f_peak) else fm[-1])
     a2.set_xlim(0, fmax)
     a2.axvspan(0, sp.f_min * 1e3, color="0.9", zorder=0)
+    a2.text(0.5 * sp.f_min * 1e3, 0.5, "f < 2/T: not searched", rotation=90, ha="center",
+            va="center", transform=a2.get_xaxis_transform(), fontsize=8, color="0.4")
     if np.isfinite(sp.f_peak):
         a2.axvline(sp.f_peak * 1e3, color="tab:red", lw=1, ls="--")
-        a2.text(0.97, 0.95, "f = %.3g mHz\n\u0394f = 1/T = %.2g mHz\nT = %.3g %s"
+        a2.text(0.97, 0.95, "f = %.3f mHz\n\u0394f = 1/T = %.3f mHz\nperiod %.3g %s"
                 % (sp.f_peak * 1e3, sp.resolution * 1e3, (1 / sp.f_peak) * fs, tu),
                 transform=a2.transAxes, ha="right", va="top", fontsize=10,
                 bbox=dict(boxstyle="round", fc="white", ec="0.7"))
@@ -90,7 +88,7 @@ def fig_tip(run, post, transient, path):
         a2.text(0.97, 0.95, "no spectral peak\n\u0394f = %.2g mHz" % (sp.resolution * 1e3),
                 transform=a2.transAxes, ha="right", va="top", fontsize=10)
     a2.set_xlabel("frequency f (mHz)")
-    a2.set_ylabel("power (mm$^2$)")
+    a2.set_ylabel("power of h (\u00b5m$^2$)")
     a2.set_ylim(bottom=0)
     a2.set_title("spectrum after %.3g %s" % ((sp.i0 * sp.dt) * fs, tu))
     fig.tight_layout()
@@ -99,15 +97,21 @@ def fig_tip(run, post, transient, path):
 
 # ---- 2. tip trajectory ---------------------------------------------------------
 
-def fig_traj(run, post, path):
+def fig_traj(run, post, path, transient=None):
     """Tip trajectory of `post`: top view (x-y) and side views (x-z, y-z),
-    coloured by time from blue (start) to red (end); the anchor and the
-    post's shape at the last frame in grey."""
+    coloured by time from blue (start) to red (end) over the analysis window
+    (the transient before it thin grey); the anchor and the post's shape at
+    the last frame in grey."""
     t, xyz, src = _tip_or_skip(run, post)
     p = (xyz - run.origin) * MM
     fs, tu = style.time_scale(t[-1])
     cmap = plt.get_cmap("jet")
-    norm = plt.Normalize(t[0] * fs, t[-1] * fs)
+    i0 = 0
+    if transient:
+        i0 = int(np.searchsorted(t - t[0], transient - 1e-9))
+        if i0 >= len(t) - 2:
+            i0 = 0
+    norm = plt.Normalize(t[i0] * fs, t[-1] * fs)
     shape = None
     tr = run.trajectories()
     if tr is not None and post in run.post_names:
@@ -121,8 +125,11 @@ def fig_traj(run, post, path):
              (0, 2, "side view", "x (mm)", "z (mm)"),
              (1, 2, "side view", "y (mm)", "z (mm)")]
     for ax, (i, j, name, xl, yl) in zip(axs, views):
-        lc = _colored_line(ax, p[:, i], p[:, j], t * fs, cmap, norm)
-        ax.plot(p[0, i], p[0, j], "o", color="b", ms=5, label="start")
+        if i0 > 0:
+            ax.plot(p[:i0 + 1, i], p[:i0 + 1, j], "-", color="0.7", lw=0.9, label="transient")
+        lc = _colored_line(ax, p[i0:, i], p[i0:, j], t[i0:] * fs, cmap, norm)
+        ax.plot(p[i0, i], p[i0, j], "o", color="b", ms=5, label="start" if i0 == 0 else
+                "start of window")
         ax.plot(p[-1, i], p[-1, j], "o", color="r", ms=5, label="end")
         if shape is not None:
             ax.plot(shape[:, i], shape[:, j], "-o", color="0.6", ms=3, lw=1, zorder=0,
@@ -144,7 +151,7 @@ def fig_traj(run, post, path):
     axs[0].legend(loc="best", fontsize=8.5, framealpha=0.8)
     cb = fig.colorbar(lc, ax=list(axs), fraction=0.025, pad=0.02)
     cb.set_label("time (%s)" % tu)
-    fig.suptitle("post %s: tip trajectory" % post, y=0.98)
+    fig.suptitle("post %s: tip trajectory" % post, y=1.04)
     return style.save(fig, path)
 
 
@@ -230,7 +237,8 @@ def fig_diagonal(run, path, snapshot=None):
     if np.nanmax(sp) > 0:
         strm = ax.streamplot(s * MM, z * MM, us, uz, color=sp, cmap="viridis", density=(3.0, 1.2),
                              linewidth=1.0, arrowsize=0.9)
-        cb = fig.colorbar(strm.lines, ax=ax, fraction=0.03, pad=0.01)
+        cax = make_axes_locatable(ax).append_axes("right", size="1.5%", pad=0.12)
+        cb = fig.colorbar(strm.lines, cax=cax)
         cb.set_label("in-plane speed (\u00b5m/s)")
     else:
         ax.text(0.5, 0.5, "u = 0 everywhere", transform=ax.transAxes, ha="center")
@@ -252,9 +260,11 @@ def fig_diagonal(run, path, snapshot=None):
             ax.plot(ps * MM, r[:, 2] * MM, "-o", color=col, ms=6 if near else 4, lw=2.5 if near else 1,
                     alpha=1.0 if near else 0.35, zorder=5, mec="k" if near else col, mew=0.6)
             if near:
-                ax.plot(ps[-1] * MM, r[-1, 2] * MM, "o", color=style.TIP_COLOR, ms=6, zorder=6)
-                ax.annotate(name, (ps[-1] * MM, r[-1, 2] * MM), xytext=(4, 4),
-                            textcoords="offset points", fontsize=9, zorder=7)
+                tipc = style.TIP_COLOR if run.is_passive(name) else col
+                ax.plot(ps[-1] * MM, r[-1, 2] * MM, "o", color=tipc, ms=7, mec="k", mew=0.6, zorder=6)
+                ax.annotate(name, (ps[-1] * MM, r[-1, 2] * MM), xytext=(5, 4),
+                            textcoords="offset points", fontsize=9, zorder=7,
+                            bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.75))
         kinds = sorted(set(run.coating.values()))
         for k in kinds:
             handles.append(Line2D([], [], color=style.coating_color(k), marker="o", lw=2,
@@ -358,26 +368,33 @@ def fig_array(run, path, summary=None, transient=None):
         coat_seen.add("passive" if passive else coat)
         ax.plot(r[i0:, -1, 0], r[i0:, -1, 1], "-", color="0.45", lw=0.8, zorder=2)
         ax.plot(r[-1, :, 0], r[-1, :, 1], "-", color=col, lw=3, solid_capstyle="round", zorder=3)
-        ax.plot(r[0, 0, 0], r[0, 0, 1], "o", color=col, ms=5, mec="k", mew=0.5, zorder=3)
+        ax.plot(r[0, 0, 0], r[0, 0, 1], "o", color=col, ms=5 if passive else 15, mec="k",
+                mew=0.5 if passive else 0.8, zorder=3 if passive else 4)
         cls = style.normalise_class(summary.get(name, "")) if summary else None
         if cls:
             st = style.CLASS_STYLE[cls]
             ax.plot(r[-1, -1, 0], r[-1, -1, 1], st["marker"], color=st["color"], ms=st["ms"],
                     mec="k", mew=0.5, zorder=5)
             classes_seen.add(cls)
+        elif not passive:
+            pass  # the coating-coloured disc at the anchor is the marker
         else:
             ax.plot(r[-1, -1, 0], r[-1, -1, 1], "o", color=style.TIP_COLOR if passive else col,
                     ms=6, mec="k", mew=0.5, zorder=5)
         if not passive:
-            ax.annotate(coat, (r[0, 0, 0], r[0, 0, 1]), xytext=(6, -12), textcoords="offset points",
-                        fontsize=10, fontweight="bold", color=col, zorder=6)
+            ax.annotate(coat, (r[0, 0, 0], r[0, 0, 1]), xytext=(0, -20), textcoords="offset points",
+                        ha="center", fontsize=10, fontweight="bold", color=col, zorder=6)
         if len(run.post_names) <= 30:
             ax.annotate(name, (r[-1, -1, 0], r[-1, -1, 1]), xytext=(5, 4), textcoords="offset points",
                         fontsize=7.5, color="0.2", zorder=6)
     handles = []
     for k in sorted(coat_seen):
-        handles.append(Line2D([], [], color=style.coating_color(k), lw=3,
-                              label="passive post" if k == "passive" else "%s-coated post" % k))
+        if k == "passive":
+            handles.append(Line2D([], [], color=style.PASSIVE_COLOR, lw=3, marker="o", ms=5,
+                                  mec="k", mew=0.5, label="passive post (anchor to tip)"))
+        else:
+            handles.append(Line2D([], [], color=style.coating_color(k), ls="", marker="o", ms=11,
+                                  mec="k", mew=0.8, label="%s-coated post" % k))
     if summary:
         for c in style.CLASSES:
             if c in classes_seen:

@@ -161,13 +161,13 @@ def fig_state(rows, axis_unit, path, active=(), chamber=None, title=None):
             any(a[0].lower().startswith("ur") for a in active):
         handles.append(Line2D([], [], ls="", marker="o", color=style.coating_color("UR"), ms=12,
                               label="UR-coated post"))
-    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4), frameon=False,
-               bbox_to_anchor=(0.5, -0.02))
-    fig.suptitle(title or "state diagram", y=0.99)
-    fig.tight_layout(rect=(0, 0.09, 1, 0.97))
+    ttl = title or "state diagram"
     if any(r["cls"] == "oscillatory" and math.isfinite(r["f_mHz"]) for r in rows):
-        fig.text(0.99, 0.005, "numbers under the stars: f (mHz)", ha="right", va="bottom", fontsize=8.5,
-                 color="tab:red")
+        ttl += "\n(numbers under the red stars: dominant frequency in mHz)"
+    fig.suptitle(ttl, fontsize=12)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    fig.legend(handles=handles, loc="lower center", ncol=3, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
     return style.save(fig, path), notes
 
 
