@@ -25,6 +25,7 @@ import os
 import re
 import sys
 
+sys.dont_write_bytecode = True  # never write __pycache__ into the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import style  # noqa: E402  (sets the Agg backend first)
@@ -101,8 +102,8 @@ def plot_run(args):
     if args.transient is not None:
         transient, source = args.transient, "--transient"
     if transient is None:
-        transient, source = 0.0, "none given (no /parameters transient, no [analysis] transient, "
-        "no --transient): 0 s"
+        transient, source = 0.0, ("none given (no /parameters transient, no [analysis] "
+                                  "transient, no --transient): 0 s")
     print("note transient_s=%s source=\"%s\"" % (_fmt(transient), source))
 
     summary = None
@@ -128,11 +129,15 @@ def plot_run(args):
 
     for p in posts:
         try:
-            path, sp = figures.fig_tip(run, p, transient, os.path.join(out, "%s_tip_%s.png" % (stem, _safe(p))))
+            path, sp, why = figures.fig_tip(run, p, transient,
+                                            os.path.join(out, "%s_tip_%s.png" % (stem, _safe(p))))
             done("tip", path, p)
-            print("frequency post=%s f_mHz=%s df_mHz=%s window_s=%s transient_s=%s peak_share=%s"
-                  % (p, _fmt(sp.f_peak * 1e3), _fmt(sp.resolution * 1e3), _fmt(sp.t_window),
-                     _fmt(sp.i0 * sp.dt), _fmt(sp.peak_share)))
+            if sp is None:
+                print('frequency post=%s f_mHz=nan df_mHz=nan reason="%s"' % (p, why))
+            else:
+                print("frequency post=%s f_mHz=%s df_mHz=%s window_s=%s transient_s=%s peak_share=%s"
+                      % (p, _fmt(sp.f_peak * 1e3), _fmt(sp.resolution * 1e3), _fmt(sp.t_window),
+                         _fmt(sp.i0 * sp.dt), _fmt(sp.peak_share)))
         except figures.Skip as e:
             skip("tip", e, p)
         try:

@@ -49,13 +49,26 @@ def fig_tip(run, post, transient, path):
     """Tip height of `post` against time (left) and the spectrum of the
     detrended, Hann-windowed height after the transient (right), with the
     dominant frequency marked and written in mHz with the resolution 1/T.
-    Returns (path, Spectrum)."""
+    Returns (path, Spectrum, None); when no spectrum can be computed (fewer
+    than 8 samples after the transient, non-uniform times) h(t) alone is
+    drawn and (path, None, reason) returned."""
     t, xyz, src = _tip_or_skip(run, post)
     h = xyz[:, 2] - run.origin[2]
+    why = None
     try:
         sp = tip_spectrum(t - t[0], h, transient or 0.0)
     except ValueError as e:
-        raise Skip("post '%s': no spectrum: %s" % (post, e))
+        sp, why = None, str(e)
+    if sp is None:
+        # no spectrum (too short, not uniform): draw h(t) and say why
+        fs, tu = style.time_scale(t[-1])
+        fig, a1 = plt.subplots(figsize=(8.5, 3.8))
+        a1.plot(t * fs, h * MM, "-o" if len(t) < 50 else "-", color="tab:blue", ms=3)
+        a1.set_xlabel("time t (%s)" % tu)
+        a1.set_ylabel("tip height h (mm)")
+        a1.set_title("post %s: tip height (no spectrum: %s)" % (post, why), fontsize=10)
+        fig.tight_layout()
+        return style.save(fig, path), None, why
     fs, tu = style.time_scale(t[-1])
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.5, 3.8),
                                  gridspec_kw={"width_ratios": [2.2, 1]})
@@ -92,7 +105,7 @@ def fig_tip(run, post, transient, path):
     a2.set_ylim(bottom=0)
     a2.set_title("spectrum after %.3g %s" % ((sp.i0 * sp.dt) * fs, tu))
     fig.tight_layout()
-    return style.save(fig, path), sp
+    return style.save(fig, path), sp, None
 
 
 # ---- 2. tip trajectory ---------------------------------------------------------
@@ -103,6 +116,8 @@ def fig_traj(run, post, path, transient=None):
     (the transient before it thin grey); the anchor and the post's shape at
     the last frame in grey."""
     t, xyz, src = _tip_or_skip(run, post)
+    if not np.all(np.isfinite(xyz)) or len(t) < 2:
+        raise Skip("post '%s': tip x, y not known at every sample (%s, no trajectory)" % (post, src))
     p = (xyz - run.origin) * MM
     fs, tu = style.time_scale(t[-1])
     cmap = plt.get_cmap("jet")
@@ -230,7 +245,10 @@ def fig_diagonal(run, path, snapshot=None):
     U = _interp3(u, nodes, pts)
     us = (U @ es).reshape(S.shape)
     uz = U[:, 2].reshape(S.shape)
-    sp = np.hypot(us, uz) * 1e6  # um/s
+    sp = np.hypot(us, uz)
+    top = float(np.nanmax(sp)) if sp.size else 0.0
+    vscale, vunit = ((1e6, "\u00b5m/s") if top < 1e-3 else (1e3, "mm/s") if top < 1.0 else (1.0, "m/s"))
+    sp = sp * vscale
     fig_w = 12.0
     fig_h = max(2.6, fig_w * size[2] / D * 1.25 + 1.2)
     fig, ax = plt.subplots(figsize=(fig_w, fig_h))
@@ -239,7 +257,7 @@ def fig_diagonal(run, path, snapshot=None):
                              linewidth=1.0, arrowsize=0.9)
         cax = make_axes_locatable(ax).append_axes("right", size="1.5%", pad=0.12)
         cb = fig.colorbar(strm.lines, cax=cax)
-        cb.set_label("in-plane speed (\u00b5m/s)")
+        cb.set_label("in-plane speed (%s)" % vunit)
     else:
         ax.text(0.5, 0.5, "u = 0 everywhere", transform=ax.transAxes, ha="center")
     bp = run.field(snap, "bead_position")

@@ -227,10 +227,25 @@ class Run:
             xyz = np.stack([c[0][:n] for c in cols], axis=1)
             return t[:n], xyz, "/timeseries/post.%s.tip_*" % post
         tr = self.trajectories()
+        last = None
         if tr is not None and post in self.post_names:
             tt, pos = tr
             sl = self.bead_slice(post)
-            return tt, pos[:, sl.stop - 1, :], "/particles/posts/position (last bead)"
+            last = (tt, pos[:, sl.stop - 1, :])
+        if t is not None and cols[2] is not None:
+            # the height from the time series (what driver/analysis uses), x and
+            # y from the trajectory, interpolated onto the series' times
+            n = min(len(t), len(cols[2][0]))
+            xyz = np.full((n, 3), np.nan)
+            xyz[:, 2] = cols[2][0][:n]
+            for k in (0, 1):
+                if cols[k] is not None:
+                    xyz[:, k] = cols[k][0][:n]
+                elif last is not None and len(last[0]) > 1:
+                    xyz[:, k] = np.interp(t[:n], last[0], last[1][:, k])
+            return t[:n], xyz, "/timeseries/post.%s.tip_z" % post
+        if last is not None:
+            return last[0], last[1], "/particles/posts/position (last bead)"
         return None
 
     # -- posts
