@@ -1,5 +1,7 @@
 #!/usr/bin/python3
 """test_plot.py SCRATCH_DIR — CTest test of driver/plot/chemopost_plot.py.
+   test_plot.py --runfile RUN.h5 SCRATCH_DIR — plot a run file the C output
+   layer wrote (tests/output's test_output_write) and check the PNGs.
 
 1. writes a synthetic run file (make_synthetic_run.py: 4 posts, tip of post
    "passive" oscillating at 1.2 mHz, "side" at 0.8 mHz, 3 swirl snapshots,
@@ -156,9 +158,31 @@ def main():
           "sweep CSV without y, frequency_mHz: exit 1, '%s'" % err.strip())
 
 
+def main_runfile(path, scratch):
+    """--runfile: plot a run file written by the C output layer (test_output)
+    and check that it is read and every figure it allows is drawn."""
+    scratch = os.path.abspath(scratch)
+    shutil.rmtree(scratch, ignore_errors=True)
+    rc, out, err = run(PLOT, path, "--out", scratch)
+    print(out, end="")
+    if err:
+        print(err, end="")
+    check(rc == 0, "C-written run file %s: exit 0 (got %d)" % (path, rc))
+    stem = os.path.splitext(os.path.basename(path))[0]
+    for kind in ("diagonal", "means", "array"):
+        check_png(os.path.join(scratch, "%s_%s.png" % (stem, kind)), kind)
+    figs = re.findall(r"^figure kind=(tip|traj) path=(\S+)", out, re.M)
+    check(len(figs) >= 2, "tip and trajectory figures drawn (%d)" % len(figs))
+    for kind, p in figs:
+        check_png(p, kind)
+
+
 if __name__ == "__main__":
     try:
-        main()
+        if len(sys.argv) == 4 and sys.argv[1] == "--runfile":
+            main_runfile(sys.argv[2], sys.argv[3])
+        else:
+            main()
     finally:
         print("%d passed, %d failed" % (passed, failed))
     sys.exit(1 if failed else 0)
