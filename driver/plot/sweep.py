@@ -165,7 +165,7 @@ def fig_state(rows, axis_unit, path, active=(), chamber=None, title=None):
     if any(r["cls"] == "oscillatory" and math.isfinite(r["f_mHz"]) for r in rows):
         ttl += "\n(numbers under the red stars: dominant frequency in mHz)"
     fig.suptitle(ttl, fontsize=12)
-    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    fig.tight_layout(rect=(0, 0.1, 1, 0.97 - 0.04 * ttl.count("\n")))
     fig.legend(handles=handles, loc="lower center", ncol=3, frameon=False,
                bbox_to_anchor=(0.5, 0.0))
     return style.save(fig, path), notes
