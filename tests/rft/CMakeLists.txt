@@ -1,0 +1,6 @@
+cp_add_test(NAME test_rft_band SOURCES test_rft_band.c LABELS unit TIMEOUT 60)
+cp_add_test(NAME test_rft_grid SOURCES test_rft_grid.c LABELS unit TIMEOUT 60)
+cp_add_test(NAME test_rft_mode SOURCES test_rft_mode.c LABELS validation TIMEOUT 120)
+cp_add_test(NAME test_rft_load SOURCES test_rft_load.c LABELS validation TIMEOUT 120)
+cp_add_test(NAME test_rft_shear SOURCES test_rft_shear.c LABELS validation TIMEOUT 120)
+cp_add_test(NAME test_rft_unstable SOURCES test_rft_unstable.c LABELS unit TIMEOUT 60)
