@@ -24,10 +24,13 @@ struct cp_rft {
     long step;
     int have_prev; /* 1: xprev holds the previous step (BDF2 possible)   */
     int failed;    /* 1: a step blew up; the state is frozen            */
+    int corrector; /* corrector passes per step                           */
     double *x, *xprev, *xs;   /* 3n: current, previous, extrapolated     */
     double *ext;              /* 3(n+3): xs with ghosts at -1, n, n+1    */
     double *u;                /* 3n: flow at xs                          */
     double *tn, *th;          /* n: nodal tension, T at i + 1/2          */
+    double *lam;              /* 9n: M0 [I + (zeta-1) t t] per point     */
+    double *v0, *seg;         /* 3n: tension-free velocity, segments     */
     double *ab, *b;           /* band matrix / rhs of the position solve */
     double *abt, *bt;         /* tridiagonal tension system              */
     int *piv, *pivt;
@@ -129,6 +132,7 @@ void cp_rft_destroy(cp_rft **r)
     cp_rft *f = *r;
     cp_free(f->x); cp_free(f->xprev); cp_free(f->xs); cp_free(f->ext);
     cp_free(f->u); cp_free(f->tn); cp_free(f->th);
+    cp_free(f->lam); cp_free(f->v0); cp_free(f->seg);
     cp_free(f->ab); cp_free(f->b); cp_free(f->abt); cp_free(f->bt);
     cp_free(f->piv); cp_free(f->pivt);
     cp_free(f);
@@ -138,7 +142,7 @@ void cp_rft_destroy(cp_rft **r)
 cp_status cp_rft_create(cp_rft **out, const cp_rft_params *p, cp_msg *msg)
 {
     *out = NULL;
-    double dt;
+    double dt = 0.0;
     CP_TRY(check_params(p, &dt, msg));
     cp_rft *f = cp_alloc(sizeof *f);
     if (!f) return cp_fail(msg, CP_ERR_NOMEM, "rft: out of memory for the solver object");
@@ -150,6 +154,7 @@ cp_status cp_rft_create(cp_rft **out, const cp_rft_params *p, cp_msg *msg)
     f->ds = p->length / (n - 1);
     memcpy(f->anchor, p->anchor, sizeof f->anchor);
     f->flow = p->flow; f->flow_ctx = p->flow_ctx;
+    f->corrector = p->corrector;
     f->x = cp_alloc(n3 * sizeof(double));
     f->xprev = cp_alloc(n3 * sizeof(double));
     f->xs = cp_alloc(n3 * sizeof(double));
@@ -157,13 +162,16 @@ cp_status cp_rft_create(cp_rft **out, const cp_rft_params *p, cp_msg *msg)
     f->u = cp_alloc(n3 * sizeof(double));
     f->tn = cp_alloc((size_t)n * sizeof(double));
     f->th = cp_alloc((size_t)n * sizeof(double));
+    f->lam = cp_alloc(9 * (size_t)n * sizeof(double));
+    f->v0 = cp_alloc(n3 * sizeof(double));
+    f->seg = cp_alloc(n3 * sizeof(double));
     f->ab = cp_alloc(m * (size_t)cp_band_ld(RFT_KL, RFT_KU) * sizeof(double));
     f->b = cp_alloc(m * sizeof(double));
     f->abt = cp_alloc((size_t)n * (size_t)cp_band_ld(1, 1) * sizeof(double));
     f->bt = cp_alloc((size_t)n * sizeof(double));
     f->piv = cp_alloc(m * sizeof(int));
     f->pivt = cp_alloc((size_t)n * sizeof(int));
-    if (!f->x || !f->xprev || !f->xs || !f->ext || !f->u || !f->tn || !f->th ||
+    if (!f->x || !f->xprev || !f->xs || !f->ext || !f->u || !f->tn || !f->th || !f->lam || !f->v0 || !f->seg ||
         !f->ab || !f->b || !f->abt || !f->bt || !f->piv || !f->pivt) {
         cp_rft_destroy(&f);
         return cp_fail(msg, CP_ERR_NOMEM, "rft: out of memory for n = %d points", n);
@@ -218,89 +226,94 @@ static inline double dot3(const double *a, const double *b)
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-/* Tension from eq (13) in the form of RFT.md, on the extrapolated shape xs
- * with flow u:  zeta T_ss - |X_ss|^2 T = (alpha B/L^4) p - X_s.U_s / M0
- *               - B [(3 zeta + 1) X_ss.X_ssss + 3 zeta |X_sss|^2],
- * T_s(0) = -3 B X_ss.X_sss - z.U(0)/(zeta M0), T(L) = 0. */
+/* Lambda_i = M0 [I + (zeta - 1) t t] at every point, t the unit central
+ * tangent of the extrapolated shape (ghosts in ext); point 0 unused. */
+static void mobility_tensors(cp_rft *r)
+{
+    const double *e = r->ext + 3;
+    const double zm1 = r->zeta - 1.0;
+    for (int i = 1; i < r->n; ++i) {
+        double t[3];
+        for (int c = 0; c < 3; ++c) t[c] = e[3 * (i + 1) + c] - e[3 * (i - 1) + c];
+        const double tt = sqrt(dot3(t, t));
+        for (int c = 0; c < 3; ++c) t[c] /= tt;
+        double *lam = r->lam + 9 * i;
+        for (int c = 0; c < 3; ++c)
+            for (int d = 0; d < 3; ++d) lam[3 * c + d] = r->M0 * ((c == d) + zm1 * t[c] * t[d]);
+    }
+}
+
+static inline void matvec3(const double *restrict A, const double *restrict v, double *restrict out)
+{
+    for (int c = 0; c < 3; ++c) out[c] = A[3 * c] * v[0] + A[3 * c + 1] * v[1] + A[3 * c + 2] * v[2];
+}
+
+/* Tension: eq (13) derived on the discrete system (RFT.md). Unknowns are the
+ * segment tensions tau_k = T(s_k + ds/2), k = 0 .. n-2 (tau_{n-1} = -tau_{n-2}
+ * puts T = 0 at s = L). With D_k = X_{k+1} - X_k and the point velocities
+ *   V_i = U_i + Lambda_i [-B D4X_i + (tau_i D_i - tau_{i-1} D_{i-1}) / ds^2],
+ *   V_0 = 0 (clamp),
+ * every segment obeys the penalised inextensibility condition
+ *   D_k . (V_{k+1} - V_k) = alpha_r (ds^2 - |D_k|^2),  alpha_r = alpha M0 B / L^4,
+ * the discrete form of X_s . X_st = alpha_r (1 - |X_s|^2) behind eq (13).
+ * Tridiagonal in tau; all geometry from the extrapolated shape. */
 static cp_status solve_tension(cp_rft *r, cp_msg *msg)
 {
-    const int n = r->n;
-    const double ds = r->ds, ds2 = ds * ds, ds3 = ds2 * ds, ds4 = ds2 * ds2;
-    const double zeta = r->zeta, B = r->B, M0 = r->M0;
-    const double L2 = r->L * r->L, pen = r->alpha * B / (L2 * L2);
+    const int n = r->n, m = n - 1;
+    const double ds = r->ds, ds2 = ds * ds, ds4 = ds2 * ds2;
+    const double L2 = r->L * r->L, ar = r->alpha * r->M0 * r->B / (L2 * L2);
     const double *e = r->ext + 3; /* e + 3j: point j, j = -1 .. n+1 */
-    const int kl = 1, ku = 1, ld = cp_band_ld(kl, ku);
-    const int m = n - 1; /* unknowns T_0 .. T_{n-2}; T_{n-1} = 0 */
-    memset(r->abt, 0, (size_t)m * (size_t)ld * sizeof(double));
-    double d2[3], d3[3], d4[3], d3a[3], d4a[3];
-    for (int i = 0; i < m; ++i) {
-        for (int c = 0; c < 3; ++c) {
-            /* X_sss, X_ssss central at i >= 1; at i = 0 (needs a second ghost
-             * the BCs do not give) linearly extrapolated from i = 1, 2 */
-#define D2(j) ((e[3 * ((j) + 1) + c] - 2.0 * e[3 * (j) + c] + e[3 * ((j) - 1) + c]) / ds2)
-#define D3(j) ((e[3 * ((j) + 2) + c] - 2.0 * e[3 * ((j) + 1) + c] + 2.0 * e[3 * ((j) - 1) + c] - e[3 * ((j) - 2) + c]) / (2.0 * ds3))
-#define D4(j) ((e[3 * ((j) + 2) + c] - 4.0 * e[3 * ((j) + 1) + c] + 6.0 * e[3 * (j) + c] - 4.0 * e[3 * ((j) - 1) + c] + e[3 * ((j) - 2) + c]) / ds4)
-            d2[c] = D2(i);
-            if (i >= 1) {
-                d3[c] = D3(i);
-                d4[c] = D4(i);
-            } else {
-                d3a[c] = D3(1); d4a[c] = D4(1);
-                d3[c] = 2.0 * d3a[c] - D3(2);
-                d4[c] = 2.0 * d4a[c] - D4(2);
-            }
-#undef D2
-#undef D3
-#undef D4
+    const int kl = 1, ku = 1;
+    double *v0 = r->v0, *seg = r->seg;
+    /* tension-free velocity V0_i = U_i - Lambda_i B D4X_i */
+    for (int c = 0; c < 3; ++c) v0[c] = 0.0;
+    for (int i = 1; i < n; ++i) {
+        double f[3];
+        for (int c = 0; c < 3; ++c)
+            f[c] = -r->B * (e[3 * (i + 2) + c] - 4.0 * e[3 * (i + 1) + c] + 6.0 * e[3 * i + c] -
+                            4.0 * e[3 * (i - 1) + c] + e[3 * (i - 2) + c]) / ds4;
+        matvec3(r->lam + 9 * i, f, v0 + 3 * i);
+        for (int c = 0; c < 3; ++c) v0[3 * i + c] += r->u[3 * i + c];
+    }
+    for (int k = 0; k < n; ++k) /* D_k, k = 0 .. n-1 (D_{n-1} = D_{n-2}, ghost) */
+        for (int c = 0; c < 3; ++c) seg[3 * k + c] = e[3 * (k + 1) + c] - e[3 * k + c];
+    CP_ASSERT(m >= 4);
+    memset(r->abt, 0, (size_t)(unsigned)m * (size_t)cp_band_ld(kl, ku) * sizeof(double));
+    for (int k = 0; k < m; ++k) {
+        const double *dk = seg + 3 * k;
+        double w[3], diag = 0.0;
+        /* + D_k . V_{k+1} */
+        const double *lp = r->lam + 9 * (k + 1);
+        if (k + 1 < n - 1) {
+            matvec3(lp, seg + 3 * (k + 1), w);
+            *cp_band_at(r->abt, kl, ku, k, k + 1) += dot3(dk, w) / ds2;
+            matvec3(lp, dk, w);
+            diag -= dot3(dk, w) / ds2;
+        } else { /* free end: (tau_{n-1} D_{n-1} - tau_{n-2} D_{n-2}) = -2 tau_{n-2} D_{n-2} */
+            matvec3(lp, dk, w);
+            diag -= 2.0 * dot3(dk, w) / ds2;
         }
-        /* penalty on the two adjacent segment lengths (only real ones) */
-        double sl;
-        if (i == 0) {
-            const double *a = e, *b = e + 3;
-            double q[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            sl = dot3(q, q) / ds2;
-        } else {
-            const double *a = e + 3 * (i - 1), *b = e + 3 * i, *c = e + 3 * (i + 1);
-            double q0[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            double q1[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
-            sl = 0.5 * (dot3(q0, q0) + dot3(q1, q1)) / ds2;
+        /* - D_k . V_k (V_0 = 0 at the clamp) */
+        if (k >= 1) {
+            const double *lk = r->lam + 9 * k;
+            matvec3(lk, dk, w);
+            diag -= dot3(dk, w) / ds2;
+            matvec3(lk, seg + 3 * (k - 1), w);
+            *cp_band_at(r->abt, kl, ku, k, k - 1) += dot3(dk, w) / ds2;
         }
-        /* X_s . U_s */
-        double xsus;
-        const double *u = r->u;
-        if (i == 0) {
-            double us[3];
-            for (int c = 0; c < 3; ++c) us[c] = (-3.0 * u[c] + 4.0 * u[3 + c] - u[6 + c]) / (2.0 * ds);
-            xsus = us[2]; /* X_s(0) = z */
-        } else {
-            double xs[3], us[3];
-            for (int c = 0; c < 3; ++c) {
-                xs[c] = (e[3 * (i + 1) + c] - e[3 * (i - 1) + c]) / (2.0 * ds);
-                us[c] = (u[3 * (i + 1) + c] - u[3 * (i - 1) + c]) / (2.0 * ds);
-            }
-            xsus = dot3(xs, us);
-        }
-        double rhs = pen * (1.0 - sl) - xsus / M0 -
-                     B * ((3.0 * zeta + 1.0) * dot3(d2, d4) + 3.0 * zeta * dot3(d3, d3));
-        const double diag = -2.0 * zeta / ds2 - dot3(d2, d2);
-        *cp_band_at(r->abt, kl, ku, i, i) = diag;
-        if (i == 0) {
-            /* ghost T_{-1} = T_1 - 2 ds g from the clamped-end condition */
-            const double g = -3.0 * B * dot3(d2, d3) - u[2] / (zeta * M0);
-            if (m > 1) *cp_band_at(r->abt, kl, ku, 0, 1) = 2.0 * zeta / ds2;
-            rhs += 2.0 * zeta * g / ds;
-        } else {
-            *cp_band_at(r->abt, kl, ku, i, i - 1) = zeta / ds2;
-            if (i + 1 < m) *cp_band_at(r->abt, kl, ku, i, i + 1) = zeta / ds2;
-        }
-        r->bt[i] = rhs;
+        *cp_band_at(r->abt, kl, ku, k, k) += diag;
+        double dv[3];
+        for (int c = 0; c < 3; ++c) dv[c] = v0[3 * (k + 1) + c] - v0[3 * k + c];
+        r->bt[k] = ar * (ds2 - dot3(dk, dk)) - dot3(dk, dv);
     }
     CP_TRY(cp_band_factor(m, kl, ku, r->abt, r->pivt, msg));
     cp_band_solve(m, kl, ku, r->abt, r->pivt, r->bt);
-    for (int i = 0; i < m; ++i) r->tn[i] = r->bt[i];
+    for (int k = 0; k < m; ++k) r->th[k] = r->bt[k];
+    r->th[n - 1] = -r->th[n - 2];
+    /* nodal tension for output: averages, T(0) extrapolated, T(L) = 0 */
+    r->tn[0] = m > 1 ? 1.5 * r->th[0] - 0.5 * r->th[1] : r->th[0];
+    for (int i = 1; i < n - 1; ++i) r->tn[i] = 0.5 * (r->th[i - 1] + r->th[i]);
     r->tn[n - 1] = 0.0;
-    for (int i = 0; i + 1 < n; ++i) r->th[i] = 0.5 * (r->tn[i] + r->tn[i + 1]);
-    r->th[n - 1] = -0.5 * r->tn[n - 2]; /* T_n = -T_{n-2}: T(L) = 0, T linear */
     return CP_OK;
 }
 
@@ -350,25 +363,29 @@ cp_status cp_rft_step(cp_rft *r, cp_msg *msg)
         return cp_fail(msg, CP_ERR_STATE, "rft: a previous step at t = %g failed; set a new shape before stepping", r->t);
     const int n = r->n;
     const double ds = r->ds, ds2 = ds * ds, ds4 = ds2 * ds2;
-    const double dt = r->dt, B = r->B, M0 = r->M0, zm1 = r->zeta - 1.0;
+    const double dt = r->dt, B = r->B;
     const int bdf2 = r->have_prev;
 
+    const int m = 3 * (n - 1), kl = RFT_KL, ku = RFT_KU;
+    const double a = bdf2 ? 1.5 : 1.0;
     /* explicit parts (tension, mobility tensor, flow) on the extrapolated
      * shape 2 X^n - X^{n-1}, second order like the BDF2 step */
-    for (int k = 0; k < 3 * n; ++k) r->xs[k] = bdf2 ? 2.0 * r->x[k] - r->xprev[k] : r->x[k];
+    for (int pass = 0; pass <= r->corrector; ++pass) {
+    if (pass == 0)
+        for (int k = 0; k < 3 * n; ++k) r->xs[k] = bdf2 ? 2.0 * r->x[k] - r->xprev[k] : r->x[k];
+    else /* corrector: the same step with the geometry of the prediction */
+        memcpy(r->xs + 3, r->b, 3 * (size_t)(n - 1) * sizeof(double));
     for (int c = 0; c < 3; ++c) r->xs[c] = r->anchor[c];
     fill_ghosts(r, r->xs, r->ext);
     for (int i = 0; i < n; ++i) {
         if (r->flow) r->flow(r->flow_ctx, r->xs + 3 * i, r->u + 3 * i);
         else r->u[3 * i] = r->u[3 * i + 1] = r->u[3 * i + 2] = 0.0;
     }
+    mobility_tensors(r);
     CP_TRY(solve_tension(r, msg));
 
     /* (a/dt) X^{n+1} + M0 Lambda* (B D4 - D_T*) X^{n+1} = history/dt + U* */
-    const int m = 3 * (n - 1), kl = RFT_KL, ku = RFT_KU;
-    const double a = bdf2 ? 1.5 : 1.0;
     memset(r->ab, 0, (size_t)m * (size_t)cp_band_ld(kl, ku) * sizeof(double));
-    const double *e = r->ext + 3;
     for (int i = 1; i < n; ++i) {
         rft_row row = {{0}, {0}};
         static const double d4w[5] = {1.0, -4.0, 6.0, -4.0, 1.0};
@@ -377,26 +394,19 @@ cp_status cp_rft_step(cp_rft *r, cp_msg *msg)
         row_add(&row, r, i, i - 1, -tl / ds2);
         row_add(&row, r, i, i, (tl + tr) / ds2);
         row_add(&row, r, i, i + 1, -tr / ds2);
-        /* Lambda* = I + (zeta - 1) t t, t the unit central tangent of xs */
-        double t[3];
-        for (int c = 0; c < 3; ++c) t[c] = e[3 * (i + 1) + c] - e[3 * (i - 1) + c];
-        const double tt = sqrt(dot3(t, t));
-        for (int c = 0; c < 3; ++c) t[c] /= tt;
-        double lam[3][3];
-        for (int c = 0; c < 3; ++c)
-            for (int d = 0; d < 3; ++d) lam[c][d] = M0 * ((c == d) + zm1 * t[c] * t[d]);
+        const double *lam = r->lam + 9 * i; /* the same Lambda* as the tension */
         for (int c = 0; c < 3; ++c) {
             const int k = 3 * (i - 1) + c;
             for (int o = -2; o <= 2; ++o) {
                 const int j = i + o;
                 if (j < 1 || j > n - 1 || row.w[o + 2] == 0.0) continue;
                 for (int d = 0; d < 3; ++d)
-                    *cp_band_at(r->ab, kl, ku, k, 3 * (j - 1) + d) += lam[c][d] * row.w[o + 2];
+                    *cp_band_at(r->ab, kl, ku, k, 3 * (j - 1) + d) += lam[3 * c + d] * row.w[o + 2];
             }
             *cp_band_at(r->ab, kl, ku, k, k) += a / dt;
             const double hist = bdf2 ? (2.0 * r->x[3 * i + c] - 0.5 * r->xprev[3 * i + c])
                                      : r->x[3 * i + c];
-            r->b[k] = hist / dt + r->u[3 * i + c] - dot3(lam[c], row.kc);
+            r->b[k] = hist / dt + r->u[3 * i + c] - dot3(lam + 3 * c, row.kc);
         }
     }
     cp_status s = cp_band_factor(m, kl, ku, r->ab, r->piv, msg);
@@ -406,6 +416,7 @@ cp_status cp_rft_step(cp_rft *r, cp_msg *msg)
                        r->step + 1, r->t, dt);
     }
     cp_band_solve(m, kl, ku, r->ab, r->piv, r->b);
+    }
 
     memcpy(r->xprev, r->x, 3 * (size_t)n * sizeof(double));
     memcpy(r->x + 3, r->b, (size_t)m * sizeof(double));

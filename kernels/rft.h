@@ -40,6 +40,8 @@ typedef struct {
     double alpha;      /* length penalty in eq (13), per elastic time         */
     double dt;         /* time step; 0 selects cp_rft_dt_max(p) / 2           */
     double anchor[3];  /* X(0); the clamp tangent is +z                       */
+    int corrector;     /* passes re-evaluating tension, mobility and flow on
+                        * the predicted X^{n+1} (0: none)                     */
     cp_rft_flow_fn flow; /* NULL: fluid at rest                               */
     void *flow_ctx;
 } cp_rft_params;

@@ -52,7 +52,7 @@ int main(void)
     const int ns[3] = {21, 41, 81};
     double err[3];
     for (int k = 0; k < 3; ++k) {
-        double lerr;
+        double lerr = 0.0;
         cp_status st;
         double rate = decay_rate(ns[k], &lerr, &m, &st);
         cp_check_ok(st, &m, "mode-1 relaxation runs");
