@@ -38,7 +38,8 @@ typedef struct {
     double mobility;   /* M0, perpendicular mobility (1 / zeta_perp)          */
     double zeta;       /* parallel / perpendicular mobility ratio             */
     double alpha;      /* length penalty in eq (13), per elastic time         */
-    double dt;         /* time step; 0 selects cp_rft_dt_max(p) / 2           */
+    double dt;         /* time step; 0 selects cp_rft_dt_max(p) / 2. Accuracy:
+                        * keep U_max dt <= 0.1 ds for a 1e-4 length (RFT.md) */
     double anchor[3];  /* X(0); the clamp tangent is +z                       */
     int corrector;     /* passes re-evaluating tension, mobility and flow on
                         * the predicted X^{n+1} (0: none)                     */
