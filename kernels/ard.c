@@ -1,0 +1,567 @@
+/* ard.c — species storage, FTCS advection-diffusion with sources, buoyancy.
+ * The contract of every function is in ard.h.
+ *
+ * Vectorisation (gcc 12, -O3 -march=native, checked with -fopt-info-vec and
+ * in the disassembly, zmm registers): the interior x loop of ftcs_row is
+ * vectorised in all four instances (with/without velocity, with/without
+ * source; the source write-back of the positivity limit becomes a masked
+ * store), and so are the buoyancy loop and the 8-lane row sums. The two end
+ * cells of every row, whose x neighbours are walls or wrap around, take the
+ * same inline cell update in scalar code.
+ */
+#include "ard.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+typedef cp_real cp_r; /* arithmetic precision = storage precision */
+
+void cp_ard_params_default(cp_ard_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->nx = p->ny = p->nz = 1;
+    p->periodic[0] = p->periodic[1] = p->periodic[2] = 1;
+    p->dt = 1.0;
+}
+
+/* Rows [r0, r1) of thread t of nt: the LBM's partition (lbm.c), so a thread
+ * reads the velocities it wrote in the sweep and first-touched. */
+static void thread_rows(size_t nrows, size_t *r0, size_t *r1)
+{
+    int t = 0, nt = 1;
+#ifdef _OPENMP
+    t = omp_get_thread_num();
+    nt = omp_get_num_threads();
+#endif
+    *r0 = nrows * (size_t)t / (size_t)nt;
+    *r1 = nrows * (size_t)(t + 1) / (size_t)nt;
+}
+
+/* Neighbour index of v on an axis of n cells; -1 behind a wall. */
+static inline int neighbour(int v, int n, int periodic)
+{
+    if (v >= 0 && v < n) return v;
+    if (!periodic) return -1;
+    return v < 0 ? v + n : v - n;
+}
+
+static const char *species_name(const cp_ard_species *s, int j, char *buf,
+                                size_t len)
+{
+    if (s->name && s->name[0]) return s->name;
+    snprintf(buf, len, "species %d", j);
+    return buf;
+}
+
+/* ---- checks ----------------------------------------------------------- */
+
+cp_status cp_ard_check_diffusion(const char *name, double D, double dt,
+                                 cp_msg *msg)
+{
+    if (!name) name = "species";
+    if (!(D >= 0) || !isfinite(D))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "diffusivity D = %.6g of %s must be finite and >= 0",
+                       D, name);
+    if (!(dt > 0) || !isfinite(dt))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "chemistry time step dt = %.6g must be finite and > 0",
+                       dt);
+    double dn = D * dt;
+    if (dn > CP_ARD_DIFF_MAX)
+        return cp_fail(msg, CP_ERR_UNSTABLE,
+                       "diffusion number D dt/dx^2 = %.6g of %s (D = %.6g, "
+                       "dt = %.6g, lattice units) exceeds the 3-D FTCS limit "
+                       "1/6 = %.6g; lower dt to <= %.6g or D to <= %.6g",
+                       dn, name, D, dt, CP_ARD_DIFF_MAX, CP_ARD_DIFF_MAX / D,
+                       CP_ARD_DIFF_MAX / dt);
+    return CP_OK;
+}
+
+cp_status cp_ard_check_peclet(const cp_ard *a, double umax, cp_msg *msg)
+{
+    if (!isfinite(umax))
+        return cp_fail(msg, CP_ERR_UNSTABLE, "velocity is not finite");
+    umax = fabs(umax);
+    for (int j = 0; j < a->nspecies; j++) {
+        const double D = a->D[j];
+        if (umax == 0) continue;
+        if (D == 0)
+            return cp_fail(msg, CP_ERR_UNSTABLE,
+                           "%s has D = 0: central advection without "
+                           "diffusion is unstable (cell Peclet |u| dx/D is "
+                           "infinite, limit %.3g); give D >= %.6g for |u| = "
+                           "%.6g",
+                           a->name[j], CP_ARD_PECLET_MAX,
+                           umax / CP_ARD_PECLET_MAX, umax);
+        double pe = umax / D;
+        if (pe > CP_ARD_PECLET_MAX)
+            return cp_fail(msg, CP_ERR_UNSTABLE,
+                           "cell Peclet number |u| dx/D = %.6g of %s (|u| = "
+                           "%.6g, D = %.6g, lattice units) exceeds the "
+                           "central-flux limit %.3g; raise D to >= %.6g, "
+                           "lower |u| to <= %.6g, or refine dx by %.3g x",
+                           pe, a->name[j], umax, D, CP_ARD_PECLET_MAX,
+                           umax / CP_ARD_PECLET_MAX, CP_ARD_PECLET_MAX * D,
+                           pe / CP_ARD_PECLET_MAX);
+    }
+    return CP_OK;
+}
+
+cp_status cp_ard_check_flow(const cp_ard *a, const cp_real *ux,
+                            const cp_real *uy, const cp_real *uz, cp_msg *msg)
+{
+    const cp_real *u[3] = {ux, uy, uz};
+    double umax = 0;
+    for (int k = 0; k < 3; k++) {
+        if (!u[k]) continue;
+        for (size_t c = 0; c < a->ncells; c++) {
+            double v = fabs((double)u[k][c]);
+            if (!(v <= umax)) umax = v; /* NaN propagates */
+        }
+    }
+    return cp_ard_check_peclet(a, umax, msg);
+}
+
+double cp_ard_reaction_fraction(double rate, double conc, double dt,
+                                double cell_volume)
+{
+    double removed = fabs(rate) * dt, content = conc * cell_volume;
+    if (removed == 0) return 0;
+    if (!(content > 0)) return INFINITY;
+    return removed / content;
+}
+
+cp_status cp_ard_check_reaction(const char *name, double rate, double conc,
+                                double dt, cp_msg *msg)
+{
+    if (!name) name = "species";
+    double f = cp_ard_reaction_fraction(rate, conc, dt, 1.0);
+    if (!(f <= CP_ARD_REACT_FRAC_MAX))
+        return cp_fail(msg, CP_ERR_UNSTABLE,
+                       "reaction step of %s removes a fraction r dt/(C dx^3) "
+                       "= %.6g of a cell's content per step (r = %.6g, C = "
+                       "%.6g, dt = %.6g, lattice units), above the limit "
+                       "%.3g; lower dt to <= %.6g",
+                       name, f, rate, conc, dt, CP_ARD_REACT_FRAC_MAX,
+                       conc > 0 && rate != 0
+                           ? CP_ARD_REACT_FRAC_MAX * conc / fabs(rate)
+                           : 0.0);
+    return CP_OK;
+}
+
+/* ---- create / destroy ------------------------------------------------- */
+
+cp_status cp_ard_create(cp_ard **out, const cp_ard_params *p, cp_msg *msg)
+{
+    *out = NULL;
+    const int n[3] = {p->nx, p->ny, p->nz};
+    const char *ax = "xyz";
+    for (int k = 0; k < 3; k++) {
+        if (n[k] < 1)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "ARD lattice size n%c = %d must be at least 1",
+                           ax[k], n[k]);
+        if (p->periodic[k] != 0 && p->periodic[k] != 1)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "periodic[%c] = %d must be 0 (walls) or 1", ax[k],
+                           p->periodic[k]);
+    }
+    if (p->nspecies < 0 || p->nspecies > CP_ARD_MAX_SPECIES)
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "number of species M = %d is outside 0..%d",
+                       p->nspecies, CP_ARD_MAX_SPECIES);
+    double ncd = (double)p->nx * p->ny * p->nz;
+    if (ncd > 1e11)
+        return cp_fail(msg, CP_ERR_NOMEM,
+                       "ARD lattice of %.3g cells is too large (limit 1e11)",
+                       ncd);
+    const size_t ncells = (size_t)p->nx * p->ny * p->nz;
+    for (int j = 0; j < p->nspecies; j++) {
+        const cp_ard_species *s = &p->sp[j];
+        char buf[32];
+        const char *nm = species_name(s, j, buf, sizeof buf);
+        CP_TRY(cp_ard_check_diffusion(nm, s->D, p->dt, msg));
+        if (!isfinite(s->g_beta))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "buoyancy coefficient g beta of %s is not finite",
+                           nm);
+        if (!s->init && !(s->c0 >= 0 && isfinite(s->c0)))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "initial concentration C0 = %.6g of %s must be "
+                           "finite and >= 0",
+                           s->c0, nm);
+        if (s->init)
+            for (size_t c = 0; c < ncells; c++)
+                if (!(s->init[c] >= 0 && isfinite((double)s->init[c])))
+                    return cp_fail(msg, CP_ERR_PARAM,
+                                   "initial field of %s has C = %.6g at cell "
+                                   "%zu; must be finite and >= 0",
+                                   nm, (double)s->init[c], c);
+    }
+    if (!(p->dt > 0) || !isfinite(p->dt))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "chemistry time step dt = %.6g must be finite and > 0",
+                       p->dt);
+
+    cp_ard *a = cp_alloc(sizeof *a);
+    if (!a) return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate ARD state");
+    a->nx = p->nx;
+    a->ny = p->ny;
+    a->nz = p->nz;
+    for (int k = 0; k < 3; k++) a->periodic[k] = p->periodic[k];
+    a->ncells = ncells;
+    a->nrows = (size_t)p->ny * p->nz;
+    a->dt = p->dt;
+    a->nspecies = p->nspecies;
+    int ok = 1;
+    for (int j = 0; j < p->nspecies && ok; j++) {
+        const cp_ard_species *s = &p->sp[j];
+        a->D[j] = s->D;
+        a->g_beta[j] = s->g_beta;
+        char buf[32];
+        snprintf(a->name[j], sizeof a->name[j], "%s",
+                 species_name(s, j, buf, sizeof buf));
+        a->c[j] = cp_alloc(ncells * sizeof(cp_real));
+        a->c_next[j] = cp_alloc(ncells * sizeof(cp_real));
+        ok = a->c[j] && a->c_next[j];
+        if (ok && s->use_source) {
+            a->src[j] = cp_alloc(ncells * sizeof(cp_real));
+            ok = a->src[j] != NULL;
+        }
+    }
+    if (ok && p->nspecies > 0) {
+        a->rowsum = cp_alloc((size_t)p->nspecies * a->nrows * sizeof(double));
+        ok = a->rowsum != NULL;
+    }
+    if (!ok) {
+        cp_ard_destroy(&a);
+        return cp_fail(msg, CP_ERR_NOMEM,
+                       "cannot allocate %d species fields of %zu cells", 
+                       p->nspecies, ncells);
+    }
+
+    /* first touch (and the initial values) with the kernels' row schedule */
+#pragma omp parallel
+    {
+        size_t r0, r1;
+        thread_rows(a->nrows, &r0, &r1);
+        const size_t c0 = r0 * (size_t)a->nx, c1 = r1 * (size_t)a->nx;
+        for (int j = 0; j < a->nspecies; j++) {
+            const cp_ard_species *s = &p->sp[j];
+            for (size_t c = c0; c < c1; c++)
+                a->c[j][c] = s->init ? s->init[c] : (cp_real)s->c0;
+            memset(a->c_next[j] + c0, 0, (c1 - c0) * sizeof(cp_real));
+            if (a->src[j])
+                memset(a->src[j] + c0, 0, (c1 - c0) * sizeof(cp_real));
+        }
+    }
+    *out = a;
+    return CP_OK;
+}
+
+void cp_ard_destroy(cp_ard **ap)
+{
+    if (!ap || !*ap) return;
+    cp_ard *a = *ap;
+    for (int j = 0; j < CP_ARD_MAX_SPECIES; j++) {
+        cp_free(a->c[j]);
+        cp_free(a->c_next[j]);
+        cp_free(a->src[j]);
+    }
+    cp_free(a->rowsum);
+    cp_free(a);
+    *ap = NULL;
+}
+
+/* ---- FTCS ------------------------------------------------------------- */
+
+/* Flux through the face from cell a to cell b = a + e_k (positive along
+ * +k). Both neighbours call this with the same operand order, so they get
+ * bitwise the same value (C11 ISO mode: no FMA contraction). */
+static inline __attribute__((always_inline)) cp_r
+face_flux(const cp_r ca, const cp_r cb, const cp_r ua, const cp_r ub,
+          const cp_r D, const int hu)
+{
+    const cp_r dif = D * (cb - ca);
+    if (hu) return (cp_r)0.25 * (ua + ub) * (ca + cb) - dif;
+    return -dif;
+}
+
+/* Per-row neighbour rows (y +- 1, z +- 1) with face masks: 1 for a fluid
+ * face, 0 for a wall face (then the neighbour pointer is the row itself,
+ * valid memory whose flux is multiplied by 0). */
+typedef struct {
+    size_t self, s, n, b, t; /* row start offsets                       */
+    cp_r ms, mn, mb, mt;     /* face masks: south, north, bottom, top   */
+} row_nb;
+
+static inline row_nb row_neighbours(const cp_ard *a, size_t r)
+{
+    const int ny = a->ny, nz = a->nz, nx = a->nx;
+    const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
+    row_nb q;
+    q.self = r * (size_t)nx;
+    int ys = neighbour(y - 1, ny, a->periodic[1]);
+    int yn = neighbour(y + 1, ny, a->periodic[1]);
+    int zb = neighbour(z - 1, nz, a->periodic[2]);
+    int zt = neighbour(z + 1, nz, a->periodic[2]);
+    q.ms = ys < 0 ? 0 : 1;
+    q.mn = yn < 0 ? 0 : 1;
+    q.mb = zb < 0 ? 0 : 1;
+    q.mt = zt < 0 ? 0 : 1;
+    q.s = ys < 0 ? q.self : (size_t)nx * ((size_t)ys + (size_t)ny * z);
+    q.n = yn < 0 ? q.self : (size_t)nx * ((size_t)yn + (size_t)ny * z);
+    q.b = zb < 0 ? q.self : (size_t)nx * ((size_t)y + (size_t)ny * zb);
+    q.t = zt < 0 ? q.self : (size_t)nx * ((size_t)y + (size_t)ny * zt);
+    return q;
+}
+
+/* The update of one cell x of a row (w, e: x-neighbour indices in the row;
+ * mw, me: their face masks). Pointers are row starts. */
+#define CP_ARD_CELL(x, w, e, mw, me)                                           \
+    do {                                                                       \
+        const cp_r cc = c[x];                                                  \
+        cp_r fw, fe, fs, fn, fb, ft;                                           \
+        if (hu) {                                                              \
+            fw = face_flux(c[w], cc, ux[w], ux[x], D, 1);                      \
+            fe = face_flux(cc, c[e], ux[x], ux[e], D, 1);                      \
+            fs = face_flux(cs[x], cc, uys[x], uy[x], D, 1);                    \
+            fn = face_flux(cc, cn[x], uy[x], uyn[x], D, 1);                    \
+            fb = face_flux(cb[x], cc, uzb[x], uz[x], D, 1);                    \
+            ft = face_flux(cc, ct[x], uz[x], uzt[x], D, 1);                    \
+        } else {                                                               \
+            fw = face_flux(c[w], cc, 0, 0, D, 0);                              \
+            fe = face_flux(cc, c[e], 0, 0, D, 0);                              \
+            fs = face_flux(cs[x], cc, 0, 0, D, 0);                             \
+            fn = face_flux(cc, cn[x], 0, 0, D, 0);                             \
+            fb = face_flux(cb[x], cc, 0, 0, D, 0);                             \
+            ft = face_flux(cc, ct[x], 0, 0, D, 0);                             \
+        }                                                                      \
+        const cp_r div = (fw * (mw) - fe * (me)) + (fs * q.ms - fn * q.mn) +   \
+                         (fb * q.mb - ft * q.mt);                              \
+        const cp_r ctr = cc + dt * div;                                        \
+        if (hs) {                                                              \
+            const cp_r cnew = ctr + dt * src[x];                               \
+            /* positivity: remove at most what the cell holds, and record   \
+             * the rate actually applied */                                    \
+            if (cnew < 0) src[x] = -ctr * inv_dt;                              \
+            out[x] = cnew < 0 ? (cp_r)0 : cnew;                                \
+        } else {                                                               \
+            out[x] = ctr < 0 ? (cp_r)0 : ctr;                                  \
+        }                                                                      \
+    } while (0)
+
+/* One row of one species. hu: velocities present; hs: source present. */
+static inline __attribute__((always_inline)) void
+ftcs_row(const cp_ard *a, const row_nb q, const cp_real *restrict C,
+         cp_real *restrict OUT, cp_real *restrict SRC,
+         const cp_real *restrict UX, const cp_real *restrict UY,
+         const cp_real *restrict UZ, const cp_r D, const int hu, const int hs)
+{
+    const int nx = a->nx;
+    const cp_r dt = (cp_r)a->dt, inv_dt = (cp_r)(1.0 / a->dt);
+    const cp_real *restrict c = C + q.self;
+    const cp_real *restrict cs = C + q.s;
+    const cp_real *restrict cn = C + q.n;
+    const cp_real *restrict cb = C + q.b;
+    const cp_real *restrict ct = C + q.t;
+    cp_real *restrict out = OUT + q.self;
+    cp_real *restrict src = hs ? SRC + q.self : NULL;
+    const cp_real *restrict ux = hu ? UX + q.self : NULL;
+    const cp_real *restrict uy = hu ? UY + q.self : NULL;
+    const cp_real *restrict uys = hu ? UY + q.s : NULL;
+    const cp_real *restrict uyn = hu ? UY + q.n : NULL;
+    const cp_real *restrict uz = hu ? UZ + q.self : NULL;
+    const cp_real *restrict uzb = hu ? UZ + q.b : NULL;
+    const cp_real *restrict uzt = hu ? UZ + q.t : NULL;
+
+    /* x ends: wall (mask 0, neighbour = self) or periodic wrap */
+    const int perx = a->periodic[0];
+    {
+        const int w = perx ? nx - 1 : 0, e = nx > 1 ? 1 : (perx ? 0 : 0);
+        const cp_r mw = perx ? 1 : 0, me = nx > 1 ? 1 : (perx ? 1 : 0);
+        CP_ARD_CELL(0, w, e, mw, me);
+    }
+    /* interior: unit stride, no branches but the vectorised selects */
+#pragma omp simd
+    for (int x = 1; x < nx - 1; x++) CP_ARD_CELL(x, x - 1, x + 1, 1, 1);
+    if (nx > 1) {
+        const int x = nx - 1;
+        const int e = perx ? 0 : x;
+        const cp_r me = perx ? 1 : 0;
+        CP_ARD_CELL(x, x - 1, e, 1, me);
+    }
+}
+
+/* Instances: the flags are compile-time constants in each. */
+#define CP_ARD_ROW_INSTANCE(HU, HS)                                            \
+    static void ftcs_row_##HU##HS(const cp_ard *a, const row_nb q,             \
+                                  const cp_real *C, cp_real *OUT,              \
+                                  cp_real *SRC, const cp_real *UX,             \
+                                  const cp_real *UY, const cp_real *UZ,        \
+                                  cp_r D)                                      \
+    {                                                                          \
+        ftcs_row(a, q, C, OUT, SRC, UX, UY, UZ, D, HU, HS);                    \
+    }
+CP_ARD_ROW_INSTANCE(0, 0)
+CP_ARD_ROW_INSTANCE(0, 1)
+CP_ARD_ROW_INSTANCE(1, 0)
+CP_ARD_ROW_INSTANCE(1, 1)
+
+void cp_ard_step(cp_ard *a, const cp_real *ux, const cp_real *uy,
+                 const cp_real *uz)
+{
+    if (a->nspecies == 0) return;
+    CP_ASSERT((ux && uy && uz) || (!ux && !uy && !uz));
+    const int hu = ux != NULL;
+    size_t r0, r1;
+    thread_rows(a->nrows, &r0, &r1);
+    for (size_t r = r0; r < r1; r++) {
+        const row_nb q = row_neighbours(a, r);
+        /* species inner: the velocity rows stay in L1/L2 for the next */
+        for (int j = 0; j < a->nspecies; j++) {
+            const cp_r D = (cp_r)a->D[j];
+            cp_real *s = a->src[j];
+            if (hu) {
+                if (s) ftcs_row_11(a, q, a->c[j], a->c_next[j], s, ux, uy, uz, D);
+                else   ftcs_row_10(a, q, a->c[j], a->c_next[j], s, ux, uy, uz, D);
+            } else {
+                if (s) ftcs_row_01(a, q, a->c[j], a->c_next[j], s, ux, uy, uz, D);
+                else   ftcs_row_00(a, q, a->c[j], a->c_next[j], s, ux, uy, uz, D);
+            }
+        }
+    }
+    /* every thread has finished reading c before anyone swaps */
+#pragma omp barrier
+#pragma omp single
+    {
+        for (int j = 0; j < a->nspecies; j++) {
+            cp_real *t = a->c[j];
+            a->c[j] = a->c_next[j];
+            a->c_next[j] = t;
+        }
+        a->step++;
+    }
+}
+
+void cp_ard_run(cp_ard *a, const cp_real *ux, const cp_real *uy,
+                const cp_real *uz, long nsteps)
+{
+#pragma omp parallel
+    {
+        for (long s = 0; s < nsteps; s++) cp_ard_step(a, ux, uy, uz);
+    }
+}
+
+/* ---- sums and buoyancy ------------------------------------------------- */
+
+/* Sum of n values in a fixed order: 8 interleaved partial sums (so the
+ * compiler can keep them in one vector register), then the partials and
+ * the tail in order. The same for any thread count. */
+static double row_sum(const cp_real *restrict p, int n)
+{
+    double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    int x = 0;
+    for (; x + 8 <= n; x += 8)
+        for (int k = 0; k < 8; k++) s[k] += (double)p[x + k];
+    double t = ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]));
+    for (; x < n; x++) t += (double)p[x];
+    return t;
+}
+
+double cp_ard_total(const cp_ard *a, int j)
+{
+    if (j < 0 || j >= a->nspecies) return 0;
+    double t = 0;
+    for (size_t r = 0; r < a->nrows; r++)
+        t += row_sum(a->c[j] + r * (size_t)a->nx, a->nx);
+    return t;
+}
+
+double cp_ard_source_total(const cp_ard *a, int j)
+{
+    if (j < 0 || j >= a->nspecies || !a->src[j]) return 0;
+    double t = 0;
+    for (size_t r = 0; r < a->nrows; r++)
+        t += row_sum(a->src[j] + r * (size_t)a->nx, a->nx);
+    return a->dt * t;
+}
+
+void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz)
+{
+    const int M = a->nspecies;
+    if (M == 0) return;
+    const int nx = a->nx;
+    const size_t nrows = a->nrows;
+    size_t r0, r1;
+    thread_rows(nrows, &r0, &r1);
+    for (size_t r = r0; r < r1; r++)
+        for (int j = 0; j < M; j++)
+            a->rowsum[(size_t)j * nrows + r] = row_sum(a->c[j] + r * nx, nx);
+#pragma omp barrier
+    /* every thread sums all rows in the same order: the same mean for any
+     * team size, and equal to cp_ard_total()/ncells bitwise */
+    double mean[CP_ARD_MAX_SPECIES];
+    for (int j = 0; j < M; j++) {
+        double t = 0;
+        for (size_t r = 0; r < nrows; r++) t += a->rowsum[(size_t)j * nrows + r];
+        mean[j] = t / (double)a->ncells;
+    }
+    for (size_t r = r0; r < r1; r++) {
+        cp_real *restrict f = fz + r * nx;
+        for (int j = 0; j < M; j++) {
+            const cp_real *restrict cj = a->c[j] + r * nx;
+            const cp_r gb = (cp_r)a->g_beta[j], m = (cp_r)mean[j];
+#pragma omp simd
+            for (int x = 0; x < nx; x++) f[x] -= gb * (cj[x] - m);
+        }
+    }
+    /* publish the means; the implied barrier also ends the call */
+#pragma omp single
+    for (int j = 0; j < M; j++) a->mean[j] = mean[j];
+}
+
+/* ---- helpers ----------------------------------------------------------- */
+
+void cp_ard_fill_gaussian(cp_real *restrict c, int nx, int ny, int nz,
+                          const int periodic[3], const double r0[3],
+                          double sigma, double peak, double base)
+{
+    const int n[3] = {nx, ny, nz};
+    int img[3];
+    /* images until the nearest omitted one is 40 sigma^2 away in the
+     * exponent's numerator: exp(-20) ... beyond that exp(-40) < 1e-17 */
+    for (int k = 0; k < 3; k++)
+        img[k] = periodic[k] ? (int)ceil(9.0 * sigma / n[k]) + 1 : 0;
+    const double inv2s2 = 1.0 / (2.0 * sigma * sigma);
+    for (int z = 0; z < nz; z++)
+        for (int y = 0; y < ny; y++)
+            for (int x = 0; x < nx; x++) {
+                const double p[3] = {x + 0.5, y + 0.5, z + 0.5};
+                double g[3];
+                for (int k = 0; k < 3; k++) {
+                    g[k] = 0;
+                    for (int i = -img[k]; i <= img[k]; i++) {
+                        double d = p[k] - r0[k] + (double)i * n[k];
+                        g[k] += exp(-d * d * inv2s2);
+                    }
+                }
+                c[x + (size_t)nx * (y + (size_t)ny * z)] =
+                    (cp_real)(base + peak * g[0] * g[1] * g[2]);
+            }
+}
+
+double cp_ard_bytes_per_update(const cp_ard *a, int with_velocity)
+{
+    if (a->nspecies == 0) return 0;
+    double b = 0;
+    for (int j = 0; j < a->nspecies; j++)
+        b += (a->src[j] ? 3.0 : 2.0) * sizeof(cp_real);
+    if (with_velocity) b += 3.0 * sizeof(cp_real);
+    return b / a->nspecies;
+}
