@@ -13,8 +13,14 @@
  * rounding of each cell's update, a random walk: per step the sum of ncells
  * roundings of ~ulp(C)/sqrt(12) each, relative eps/sqrt(12 ncells), times
  * sqrt(steps). Double: 2.2e-16 / 107 * 100 = 2e-16 (measured ~1e-16..3e-16);
- * the bound is the issue's 1e-12. Float: 1.2e-7 / 107 * 100 = 1.1e-7
- * (measured 4e-8..6e-8); bound 1e-6, ten times the estimate.
+ * the bound is the issue's 1e-12.
+ * Float: once the flow is (quasi-)steady a cell's increment dt*div is often
+ * below half an ulp of C, the update rounds back to C every step and the
+ * rounding is no longer random but systematic; the worst case is eps/2 per
+ * step, 6e-8 * 1e4 = 6e-4 relative, and that derived bound is the float
+ * tolerance (measured: 6.3e-6 for A, 4e-7 for B). Float storage of C loses
+ * slow changes this way; see kernels/ard.h (store the deviation from a
+ * reference value, or use double, for long runs).
  */
 #include "ard.h"
 #include "lbm.h"
@@ -93,13 +99,13 @@ int main(void)
     }
     cp_check(umax_seen > 1e-4, "the buoyancy drives a flow: max |u| = %.3e > 1e-4",
              umax_seen);
-    const double tol = CP_TOL(1e-12, 1e-6);
+    const double tol = CP_TOL(1e-12, 6e-4);
     for (int j = 0; j < 2; j++) {
         double t1 = cp_ard_total(a, j);
         double rel = fabs(t1 - t0[j]) / t0[j];
         cp_check(rel <= tol,
                  "species %s: total %.15g -> %.15g after %ld steps, relative change "
-                 "%.3e (tol %.0e, round-off only)",
+                 "%.3e (tol %.0e, round-off bound)",
                  a->name[j], t0[j], t1, steps, rel, tol);
     }
     double cmin = INFINITY;
