@@ -27,6 +27,7 @@
 #include "cp_test.h"
 
 #include <math.h>
+#include <omp.h>
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
@@ -79,6 +80,11 @@ int main(void)
 
     double umax_seen = 0;
     for (long done = 0; done < steps; done += 1000) {
+        /* the first 1000 steps with the default team (2 threads), then one:
+         * 4 barriers per step in a tiny box cost milliseconds each when a
+         * vCPU of this VM is descheduled; thread independence is tested
+         * bitwise in test_ard_unit */
+        omp_set_num_threads(done == 0 ? omp_get_num_procs() : 1);
 #pragma omp parallel
         {
             for (long s = done; s < done + 1000; s++) {
