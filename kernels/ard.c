@@ -20,6 +20,9 @@
 
 typedef cp_real cp_r; /* arithmetic precision = storage precision */
 
+/* Bytes of one array's rows in a y-block of the FTCS sweep (cp_ard_step). */
+#define CP_ARD_BLOCK_BYTES 49152
+
 void cp_ard_params_default(cp_ard_params *p)
 {
     memset(p, 0, sizeof *p);
@@ -421,18 +424,40 @@ void cp_ard_step(cp_ard *a, const cp_real *ux, const cp_real *uy,
     const int hu = ux != NULL;
     size_t r0, r1;
     thread_rows(a->nrows, &r0, &r1);
-    for (size_t r = r0; r < r1; r++) {
-        const row_nb q = row_neighbours(a, r);
-        /* species inner: the velocity rows stay in L1/L2 for the next */
-        for (int j = 0; j < a->nspecies; j++) {
-            const cp_r D = (cp_r)a->D[j];
-            cp_real *s = a->src[j];
-            if (hu) {
-                if (s) ftcs_row_11(a, q, a->c[j], a->c_next[j], s, ux, uy, uz, D);
-                else   ftcs_row_10(a, q, a->c[j], a->c_next[j], s, ux, uy, uz, D);
-            } else {
-                if (s) ftcs_row_01(a, q, a->c[j], a->c_next[j], s, ux, uy, uz, D);
-                else   ftcs_row_00(a, q, a->c[j], a->c_next[j], s, ux, uy, uz, D);
+    /* Spatial blocking in y: the stencil reads planes z-1, z, z+1 of C and
+     * uz; for a 256 x 128 plane that is 1.5 MB, more than L2, and without
+     * blocking the neighbour planes came from memory again (a stencil
+     * micro-benchmark: 15 GB/s against 40 for the same streams without
+     * plane neighbours). Walking z inside a block of `by` rows keeps the
+     * three block-planes of every array (~CP_ARD_BLOCK_BYTES each) in L2.
+     * A thread updates the same cells (its rows [r0, r1)), only the order
+     * changes, so results are bitwise unchanged. */
+    const size_t ny = (size_t)a->ny, nx = (size_t)a->nx;
+    size_t by = (size_t)CP_ARD_BLOCK_BYTES / (nx * sizeof(cp_real));
+    if (by < 1) by = 1;
+    if (by > ny) by = ny;
+    const size_t z0 = r0 / ny, z1 = r1 > r0 ? (r1 - 1) / ny : z0;
+    for (size_t yb = 0; yb < ny && r1 > r0; yb += by) {
+        const size_t ye = yb + by < ny ? yb + by : ny;
+        for (size_t z = z0; z <= z1; z++) {
+            size_t ra = z * ny + yb, re = z * ny + ye;
+            if (ra < r0) ra = r0;
+            if (re > r1) re = r1;
+            for (size_t r = ra; r < re; r++) {
+                const row_nb q = row_neighbours(a, r);
+                /* species inner: the velocity rows stay in L1 for the next */
+                for (int j = 0; j < a->nspecies; j++) {
+                    const cp_r D = (cp_r)a->D[j];
+                    cp_real *s = a->src[j];
+                    cp_real *cj = a->c[j], *oj = a->c_next[j];
+                    if (hu) {
+                        if (s) ftcs_row_11(a, q, cj, oj, s, ux, uy, uz, D);
+                        else   ftcs_row_10(a, q, cj, oj, s, ux, uy, uz, D);
+                    } else {
+                        if (s) ftcs_row_01(a, q, cj, oj, s, ux, uy, uz, D);
+                        else   ftcs_row_00(a, q, cj, oj, s, ux, uy, uz, D);
+                    }
+                }
             }
         }
     }
