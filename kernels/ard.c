@@ -241,6 +241,28 @@ cp_status cp_ard_create(cp_ard **out, const cp_ard_params *p, cp_msg *msg)
         a->rowsum = cp_alloc((size_t)p->nspecies * a->nrows * sizeof(double));
         ok = a->rowsum != NULL;
     }
+    /* y-block height of the sweep and the per-thread face-flux scratch:
+     * x faces (nx + 1, padded), north faces (M nx), top faces (M by nx) */
+    {
+        size_t by = (size_t)CP_ARD_BLOCK_BYTES / ((size_t)a->nx * sizeof(cp_real));
+        if (by < 1) by = 1;
+        if (by > (size_t)a->ny) by = (size_t)a->ny;
+        a->block_rows = by;
+        a->reuse_fluxes = 1;
+    }
+    if (ok && p->nspecies > 0) {
+        int nt = 1;
+#ifdef _OPENMP
+        nt = omp_get_max_threads();
+#endif
+        const size_t nx = (size_t)a->nx, M = (size_t)p->nspecies;
+        size_t per = (nx + 8) / 8 * 8 + M * nx + M * a->block_rows * nx;
+        per = (per + 7) / 8 * 8; /* whole cache lines per thread */
+        a->scratch_stride = per;
+        a->nscratch = nt;
+        a->scratch = cp_alloc((size_t)nt * per * sizeof(cp_real));
+        ok = a->scratch != NULL;
+    }
     if (!ok) {
         cp_ard_destroy(&a);
         return cp_fail(msg, CP_ERR_NOMEM,
@@ -277,6 +299,7 @@ void cp_ard_destroy(cp_ard **ap)
         cp_free(a->src[j]);
     }
     cp_free(a->rowsum);
+    cp_free(a->scratch);
     cp_free(a);
     *ap = NULL;
 }
@@ -401,6 +424,87 @@ ftcs_row(const cp_ard *a, const row_nb q, const cp_real *restrict C,
     }
 }
 
+/* The same row update with every face flux computed once. fxb (nx + 1):
+ * x-face fluxes of this row, face k between cells k-1 and k (0 at walls).
+ * fnb (nx): on entry the south-face fluxes if have_s (the north fluxes the
+ * previous row of the same plane left there), on exit this row's north
+ * fluxes. ftb (nx): the same for bottom/top with the row below in z. The
+ * fluxes are the same face_flux() of the same operands as in ftcs_row, and
+ * the masks are applied at the same place, so the result is bitwise that of
+ * ftcs_row (test_ard_unit checks it); what changes is 3 flux evaluations
+ * and 6 neighbour loads per cell instead of 6 and 12. */
+static inline __attribute__((always_inline)) void
+ftcs_row_reuse(const cp_ard *a, const row_nb q, const cp_real *restrict C,
+               cp_real *restrict OUT, cp_real *restrict SRC,
+               const cp_real *restrict UX, const cp_real *restrict UY,
+               const cp_real *restrict UZ, const cp_r D, const int hu,
+               const int hs, cp_real *restrict fxb, cp_real *restrict fnb,
+               cp_real *restrict ftb, const int have_s, const int have_b)
+{
+    const int nx = a->nx;
+    const cp_r dt = (cp_r)a->dt, inv_dt = (cp_r)(1.0 / a->dt);
+    const cp_real *restrict c = C + q.self;
+    const cp_real *restrict cs = C + q.s;
+    const cp_real *restrict cn = C + q.n;
+    const cp_real *restrict cb = C + q.b;
+    const cp_real *restrict ct = C + q.t;
+    cp_real *restrict out = OUT + q.self;
+    cp_real *restrict src = hs ? SRC + q.self : NULL;
+    const cp_real *restrict ux = hu ? UX + q.self : NULL;
+    const cp_real *restrict uy = hu ? UY + q.self : NULL;
+    const cp_real *restrict uys = hu ? UY + q.s : NULL;
+    const cp_real *restrict uyn = hu ? UY + q.n : NULL;
+    const cp_real *restrict uz = hu ? UZ + q.self : NULL;
+    const cp_real *restrict uzb = hu ? UZ + q.b : NULL;
+    const cp_real *restrict uzt = hu ? UZ + q.t : NULL;
+    const cp_r ms = q.ms, mn = q.mn, mb = q.mb, mt = q.mt;
+
+    if (!have_s) {
+#pragma omp simd
+        for (int x = 0; x < nx; x++)
+            fnb[x] = hu ? face_flux(cs[x], c[x], uys[x], uy[x], D, 1)
+                        : face_flux(cs[x], c[x], 0, 0, D, 0);
+    }
+    if (!have_b) {
+#pragma omp simd
+        for (int x = 0; x < nx; x++)
+            ftb[x] = hu ? face_flux(cb[x], c[x], uzb[x], uz[x], D, 1)
+                        : face_flux(cb[x], c[x], 0, 0, D, 0);
+    }
+    /* x faces; the end faces are walls (0) or the one periodic face */
+#pragma omp simd
+    for (int k = 1; k < nx; k++)
+        fxb[k] = hu ? face_flux(c[k - 1], c[k], ux[k - 1], ux[k], D, 1)
+                    : face_flux(c[k - 1], c[k], 0, 0, D, 0);
+    if (a->periodic[0]) {
+        const int l = nx - 1;
+        fxb[0] = fxb[nx] = hu ? face_flux(c[l], c[0], ux[l], ux[0], D, 1)
+                              : face_flux(c[l], c[0], 0, 0, D, 0);
+    } else {
+        fxb[0] = fxb[nx] = 0;
+    }
+#pragma omp simd
+    for (int x = 0; x < nx; x++) {
+        const cp_r cc = c[x];
+        const cp_r fn = hu ? face_flux(cc, cn[x], uy[x], uyn[x], D, 1)
+                           : face_flux(cc, cn[x], 0, 0, D, 0);
+        const cp_r ft = hu ? face_flux(cc, ct[x], uz[x], uzt[x], D, 1)
+                           : face_flux(cc, ct[x], 0, 0, D, 0);
+        const cp_r div = (fxb[x] - fxb[x + 1]) + (fnb[x] * ms - fn * mn) +
+                         (ftb[x] * mb - ft * mt);
+        fnb[x] = fn;
+        ftb[x] = ft;
+        const cp_r ctr = cc + dt * div;
+        if (hs) {
+            const cp_r cnew = ctr + dt * src[x];
+            if (cnew < 0) src[x] = -ctr * inv_dt; /* positivity limit */
+            out[x] = cnew < 0 ? (cp_r)0 : cnew;
+        } else {
+            out[x] = ctr < 0 ? (cp_r)0 : ctr;
+        }
+    }
+}
+
 /* Instances: the flags are compile-time constants in each. */
 #define CP_ARD_ROW_INSTANCE(HU, HS)                                            \
     static void ftcs_row_##HU##HS(const cp_ard *a, const row_nb q,             \
@@ -410,6 +514,14 @@ ftcs_row(const cp_ard *a, const row_nb q, const cp_real *restrict C,
                                   cp_r D)                                      \
     {                                                                          \
         ftcs_row(a, q, C, OUT, SRC, UX, UY, UZ, D, HU, HS);                    \
+    }                                                                          \
+    static void ftcs_rowr_##HU##HS(                                            \
+        const cp_ard *a, const row_nb q, const cp_real *C, cp_real *OUT,      \
+        cp_real *SRC, const cp_real *UX, const cp_real *UY, const cp_real *UZ, \
+        cp_r D, cp_real *fxb, cp_real *fnb, cp_real *ftb, int hs_, int hb_)    \
+    {                                                                          \
+        ftcs_row_reuse(a, q, C, OUT, SRC, UX, UY, UZ, D, HU, HS, fxb, fnb,     \
+                       ftb, hs_, hb_);                                         \
     }
 CP_ARD_ROW_INSTANCE(0, 0)
 CP_ARD_ROW_INSTANCE(0, 1)
@@ -432,10 +544,18 @@ void cp_ard_step(cp_ard *a, const cp_real *ux, const cp_real *uy,
      * three block-planes of every array (~CP_ARD_BLOCK_BYTES each) in L2.
      * A thread updates the same cells (its rows [r0, r1)), only the order
      * changes, so results are bitwise unchanged. */
-    const size_t ny = (size_t)a->ny, nx = (size_t)a->nx;
-    size_t by = (size_t)CP_ARD_BLOCK_BYTES / (nx * sizeof(cp_real));
-    if (by < 1) by = 1;
-    if (by > ny) by = ny;
+    const size_t ny = (size_t)a->ny, nx = (size_t)a->nx, by = a->block_rows;
+    /* this thread's face-flux scratch, if it has one */
+    int tid = 0;
+#ifdef _OPENMP
+    tid = omp_get_thread_num();
+#endif
+    cp_real *fxb = NULL, *fnb0 = NULL, *ftb0 = NULL;
+    if (a->reuse_fluxes && a->scratch && tid < a->nscratch) {
+        fxb = a->scratch + (size_t)tid * a->scratch_stride;
+        fnb0 = fxb + (nx + 8) / 8 * 8;                 /* M * nx        */
+        ftb0 = fnb0 + (size_t)a->nspecies * nx;        /* M * by * nx   */
+    }
     const size_t z0 = r0 / ny, z1 = r1 > r0 ? (r1 - 1) / ny : z0;
     for (size_t yb = 0; yb < ny && r1 > r0; yb += by) {
         const size_t ye = yb + by < ny ? yb + by : ny;
@@ -445,12 +565,27 @@ void cp_ard_step(cp_ard *a, const cp_real *ux, const cp_real *uy,
             if (re > r1) re = r1;
             for (size_t r = ra; r < re; r++) {
                 const row_nb q = row_neighbours(a, r);
+                /* south fluxes are in the buffer when the row before (same
+                 * plane, same block) was just done; bottom fluxes when the
+                 * row one plane down was done by this thread in this block */
+                const int have_s = r > ra, have_b = r >= r0 + ny;
+                const size_t yo = (r % ny) - yb;
                 /* species inner: the velocity rows stay in L1 for the next */
                 for (int j = 0; j < a->nspecies; j++) {
                     const cp_r D = (cp_r)a->D[j];
                     cp_real *s = a->src[j];
                     cp_real *cj = a->c[j], *oj = a->c_next[j];
-                    if (hu) {
+                    if (fxb) {
+                        cp_real *fnb = fnb0 + (size_t)j * nx;
+                        cp_real *ftb = ftb0 + ((size_t)j * by + yo) * nx;
+                        if (hu) {
+                            if (s) ftcs_rowr_11(a, q, cj, oj, s, ux, uy, uz, D, fxb, fnb, ftb, have_s, have_b);
+                            else   ftcs_rowr_10(a, q, cj, oj, s, ux, uy, uz, D, fxb, fnb, ftb, have_s, have_b);
+                        } else {
+                            if (s) ftcs_rowr_01(a, q, cj, oj, s, ux, uy, uz, D, fxb, fnb, ftb, have_s, have_b);
+                            else   ftcs_rowr_00(a, q, cj, oj, s, ux, uy, uz, D, fxb, fnb, ftb, have_s, have_b);
+                        }
+                    } else if (hu) {
                         if (s) ftcs_row_11(a, q, cj, oj, s, ux, uy, uz, D);
                         else   ftcs_row_10(a, q, cj, oj, s, ux, uy, uz, D);
                     } else {

@@ -75,6 +75,15 @@ typedef struct cp_ard {
     cp_real *c_next[CP_ARD_MAX_SPECIES]; /* FTCS target, swapped with c     */
     cp_real *src[CP_ARD_MAX_SPECIES];    /* source rate per cell, or NULL   */
     double *rowsum;       /* nspecies * nrows scratch for fixed-order means */
+    /* per-thread face-flux scratch of the FTCS sweep (each face flux is
+     * computed once and reused by its second cell): nscratch threads'
+     * worth, scratch_stride elements each; threads beyond nscratch, or
+     * reuse_fluxes = 0, recompute both sides (bitwise the same result) */
+    cp_real *scratch;
+    int nscratch;
+    size_t scratch_stride;
+    size_t block_rows;    /* rows per y-block of the sweep                  */
+    int reuse_fluxes;     /* 1 (default): use the scratch                   */
     double mean[CP_ARD_MAX_SPECIES]; /* <C_j> used by the last buoyancy call */
     long step;            /* FTCS steps taken                               */
 } cp_ard;

@@ -199,6 +199,45 @@ static void threads(const char *what, int nx, int ny, int nz, const int per[3])
     free(src);
 }
 
+/* The face-flux-reuse sweep against the plain one (each cell computes all
+ * six of its face fluxes): bitwise equal, for 1 and 2 threads, with blocks
+ * smaller than ny (a 300-wide row gives 20-row blocks in double). */
+static void reuse_equivalence(const char *what, int nx, int ny, int nz, const int per[3],
+                              int threads)
+{
+    size_t n = (size_t)nx * ny * nz;
+    cp_real *init = malloc(n * sizeof *init), *u[3];
+    unsigned s = 777u;
+    for (size_t c = 0; c < n; c++) init[c] = (cp_real)(0.5 + urand(&s));
+    for (int k = 0; k < 3; k++) {
+        u[k] = malloc(n * sizeof(cp_real));
+        for (size_t c = 0; c < n; c++) u[k][c] = (cp_real)(0.04 * (urand(&s) - 0.5));
+    }
+    cp_ard *a[2];
+    omp_set_num_threads(threads);
+    for (int t = 0; t < 2; t++) {
+        a[t] = make(nx, ny, nz, per, 2, 1, init, 1.0);
+        a[t]->reuse_fluxes = t == 0;
+        for (int step = 0; step < 10; step++) {
+            for (size_t c = 0; c < n; c++) a[t]->src[0][c] = (cp_real)(c % 17 == 0 ? -2.0 : 0.001);
+            for (size_t c = 0; c < n; c++) a[t]->src[1][c] = 0;
+            cp_ard_run(a[t], step & 1 ? NULL : u[0], step & 1 ? NULL : u[1],
+                       step & 1 ? NULL : u[2], 1);
+        }
+    }
+    omp_set_num_threads(2);
+    int same = 1;
+    for (int j = 0; j < 2; j++) {
+        same &= memcmp(a[0]->c[j], a[1]->c[j], n * sizeof(cp_real)) == 0;
+        same &= memcmp(a[0]->src[j], a[1]->src[j], n * sizeof(cp_real)) == 0;
+    }
+    cp_check(same, "%s, %d thread(s): flux-reuse sweep (block %zu rows) bitwise equal to "
+                   "the recompute-both-sides sweep", what, threads, a[0]->block_rows);
+    for (int t = 0; t < 2; t++) cp_ard_destroy(&a[t]);
+    for (int k = 0; k < 3; k++) free(u[k]);
+    free(init);
+}
+
 static void buoyancy_sign(void)
 {
     const int walls[3] = {0, 0, 0};
@@ -247,6 +286,12 @@ int main(void)
     threads("17x13x11, periodic", 17, 13, 11, per);
     threads("9x2x3, periodic x z, walls y", 9, 2, 3, mixed);
     threads("1x5x4, periodic x z (one cell in x)", 1, 5, 4, mixed);
+    for (int th = 1; th <= 2; th++) {
+        reuse_equivalence("300x45x7 walls", 300, 45, 7, walls, th);
+        reuse_equivalence("300x41x6 periodic", 300, 41, 6, per, th);
+        reuse_equivalence("40x40x10 periodic x z, walls y", 40, 40, 10, mixed, th);
+        reuse_equivalence("1x3x5 periodic x z", 1, 3, 5, mixed, th);
+    }
     buoyancy_sign();
     empty();
     return cp_test_finish();
