@@ -1,13 +1,25 @@
 /* ard.c — species storage, FTCS advection-diffusion with sources, buoyancy.
  * The contract of every function is in ard.h.
  *
- * Vectorisation (gcc 12, -O3 -march=native, checked with -fopt-info-vec and
- * in the disassembly, zmm registers): the interior x loop of ftcs_row is
- * vectorised in all four instances (with/without velocity, with/without
- * source; the source write-back of the positivity limit becomes a masked
- * store), and so are the buoyancy loop and the 8-lane row sums. The two end
- * cells of every row, whose x neighbours are walls or wrap around, take the
- * same inline cell update in scalar code.
+ * Sweep: rows (y, z) of the thread's static partition, in y-blocks of
+ * block_rows rows walked bottom to top in z (cp_ard_step). Each face flux
+ * is evaluated once: x faces in a per-row pre-pass, north and top faces in
+ * the main loop, kept in per-thread scratch for the row above in y and the
+ * row above in z (ftcs_row_reuse); the first row of a block or of a
+ * thread's range recomputes its south/bottom fluxes with the same
+ * expression, so the bits are those of the two-sided sweep (ftcs_row, the
+ * fallback for threads without scratch), which test_ard_unit checks.
+ *
+ * Vectorisation (gcc 12, -O3 -march=native on AMD EPYC Zen 5, checked with
+ * -fopt-info-vec-optimized and in the disassembly: zmm registers, 8
+ * doubles / 16 floats per instruction): in all four instances (with or
+ * without velocity, with or without source) the main loop of
+ * ftcs_row_reuse, its three flux pre-passes (x faces, south and bottom
+ * faces), and the interior loop of the fallback ftcs_row are "loop
+ * vectorized using 64 byte vectors" (with a 32-byte epilogue); the
+ * positivity write-back of the source becomes a masked store behind a
+ * kortest branch. The buoyancy loop and the 8-lane row sums vectorise too.
+ * Scalar: only the two end cells of a row in the fallback path.
  */
 #include "ard.h"
 
@@ -21,7 +33,9 @@
 typedef cp_real cp_r; /* arithmetic precision = storage precision */
 
 /* Bytes of one array's rows in a y-block of the FTCS sweep (cp_ard_step). */
+#ifndef CP_ARD_BLOCK_BYTES
 #define CP_ARD_BLOCK_BYTES 49152
+#endif
 
 void cp_ard_params_default(cp_ard_params *p)
 {

@@ -23,6 +23,7 @@
 #include "cp_test.h"
 
 #include <math.h>
+#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -90,6 +91,10 @@ static void run(const double u[3], long steps, double D, int N, int check_width)
 
 int main(void)
 {
+    /* one thread: 1000 steps with two barriers each on a shared 2-vCPU VM
+     * ran 10x slower with two threads under load; the threaded path is
+     * tested bitwise in test_ard_unit and used in test_ard_diffusion */
+    omp_set_num_threads(1);
     const double u[3] = {0.01, -0.006, 0.008};
     run(u, 1000, 0.005, 48, 0);
     const double ux[3] = {0.01, 0, 0};
