@@ -298,6 +298,13 @@ cp_status cp_ard_create(cp_ard **out, const cp_ard_params *p, cp_msg *msg)
             if (a->src[j])
                 memset(a->src[j] + c0, 0, (c1 - c0) * sizeof(cp_real));
         }
+        int tid = 0;
+#ifdef _OPENMP
+        tid = omp_get_thread_num();
+#endif
+        if (a->scratch && tid < a->nscratch)
+            memset(a->scratch + (size_t)tid * a->scratch_stride, 0,
+                   a->scratch_stride * sizeof(cp_real));
     }
     *out = a;
     return CP_OK;
