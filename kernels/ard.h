@@ -148,7 +148,15 @@ cp_status cp_ard_check_reaction(const char *name, double rate, double conc,
  *
  * Work-shared over rows; ends with a barrier, then one thread swaps the
  * buffers (omp single, implied barrier): call it from all threads of a
- * parallel region or serially. */
+ * parallel region or serially. Each face flux is computed once, using
+ * per-thread scratch allocated at create for omp_get_max_threads()
+ * threads; a larger team still gives the same bits, only its extra threads
+ * run the slower two-sided sweep.
+ *
+ * Float builds: C is stored in 24 bits, so a per-step change below half an
+ * ulp of C rounds away (systematically, not randomly, in a quasi-steady
+ * flow: see test_ard_conservation). For long runs with small gradients use
+ * CP_REAL=double (or a future shifted storage C - C_ref). */
 void cp_ard_step(cp_ard *a, const cp_real *ux, const cp_real *uy,
                  const cp_real *uz);
 
