@@ -430,7 +430,7 @@ ftcs_row(const cp_ard *a, const row_nb q, const cp_real *restrict C,
     /* x ends: wall (mask 0, neighbour = self) or periodic wrap */
     const int perx = a->periodic[0];
     {
-        const int w = perx ? nx - 1 : 0, e = nx > 1 ? 1 : (perx ? 0 : 0);
+        const int w = perx ? nx - 1 : 0, e = nx > 1 ? 1 : 0;
         const cp_r mw = perx ? 1 : 0, me = nx > 1 ? 1 : (perx ? 1 : 0);
         CP_ARD_CELL(0, w, e, mw, me);
     }
@@ -715,8 +715,8 @@ void cp_ard_fill_gaussian(cp_real *restrict c, int nx, int ny, int nz,
 {
     const int n[3] = {nx, ny, nz};
     int img[3];
-    /* images until the nearest omitted one is 40 sigma^2 away in the
-     * exponent's numerator: exp(-20) ... beyond that exp(-40) < 1e-17 */
+    /* images i = -img..img: an omitted image is at least img n - n/2 >= 9
+     * sigma away, exp(-81/2) = 3e-18 relative */
     for (int k = 0; k < 3; k++)
         img[k] = periodic[k] ? (int)ceil(9.0 * sigma / n[k]) + 1 : 0;
     const double inv2s2 = 1.0 / (2.0 * sigma * sigma);
