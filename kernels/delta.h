@@ -1,0 +1,106 @@
+/* delta.h — regularised delta kernels of the immersed boundary, in 1-D.
+ *
+ * A 3-D kernel is the tensor product phi(rx) phi(ry) phi(rz) of one of these
+ * 1-D functions. Three kernels, chosen by name once at setup (ib.h):
+ *   peskin4  Peskin's 4-point cosine-free kernel, support |r| < 2 (4 cells);
+ *            sum phi = 1, sum r phi = 0, sum phi^2 = 3/8 for every shift;
+ *   roma3    Roma, Peskin & Berger's 3-point kernel, |r| < 1.5 (3 cells);
+ *            sum phi = 1, sum r phi = 0, sum phi^2 = 1/2;
+ *   linear2  the hat 1 - |r|, |r| < 1 (2 cells): trilinear interpolation.
+ *
+ * Coordinates: lattice units (dx = 1), origin on the wall face (or on the low
+ * face of cell 0 on a periodic axis), so cell i has its centre at i + 0.5 and
+ * a bead at X sees cell i at distance r = i + 0.5 - X.
+ *
+ * Walls: where the support crosses a wall the cells outside are dropped and
+ * the remaining 1-D weights renormalised to sum to 1, so spreading conserves
+ * force and interpolation stays the exact adjoint of spreading. There only the
+ * zeroth moment holds; the first moment is lost (a one-sided kernel). A bead
+ * on a wall axis is clamped to [0, n] for the stencil only (the steric wall
+ * force of posts.h keeps beads well inside). Periodic axes wrap.
+ *
+ * Everything here is static inline: ib.c instantiates one stencil routine per
+ * kernel with the width a compile-time constant.
+ */
+#ifndef CP_DELTA_H
+#define CP_DELTA_H
+
+#include <math.h>
+
+#define CP_DELTA_MAX_WIDTH 4
+
+static inline double cp_delta_peskin4(double r)
+{
+    r = fabs(r);
+    if (r < 1.0) return 0.125 * (3.0 - 2.0 * r + sqrt(fmax(0.0, 1.0 + 4.0 * r - 4.0 * r * r)));
+    if (r < 2.0) return 0.125 * (5.0 - 2.0 * r - sqrt(fmax(0.0, -7.0 + 12.0 * r - 4.0 * r * r)));
+    return 0.0;
+}
+
+static inline double cp_delta_roma3(double r)
+{
+    r = fabs(r);
+    if (r < 0.5) return (1.0 + sqrt(fmax(0.0, 1.0 - 3.0 * r * r))) / 3.0;
+    if (r < 1.5) {
+        const double s = 1.0 - r;
+        return (5.0 - 3.0 * r - sqrt(fmax(0.0, 1.0 - 3.0 * s * s))) / 6.0;
+    }
+    return 0.0;
+}
+
+static inline double cp_delta_linear2(double r)
+{
+    r = fabs(r);
+    return r < 1.0 ? 1.0 - r : 0.0;
+}
+
+/* First cell of the width-S support of a bead at X: the S cells whose
+ * centres lie within S/2 of X, i.e. i0 = floor(X + 1/2 - S/2). */
+static inline int cp_delta_first_cell(double X, int S)
+{
+    return (int)floor(X + 0.5 - 0.5 * S);
+}
+
+/* 1-D stencil of width S at position X on an axis of n cells: writes S cell
+ * indices idx[] (all valid, 0..n-1) and weights w[] summing to 1. On a wall
+ * axis cells beyond the walls get weight 0 (their index is clamped to a valid
+ * cell so that loops can run the full width) and the rest are renormalised.
+ * phi is one of the functions above; X must be finite. Returns the number of
+ * support cells inside the domain (S, or fewer at a wall). */
+static inline int cp_delta_stencil(double (*phi)(double), int S, double X,
+                                   int n, int periodic, int *idx, double *w)
+{
+    if (periodic) {
+        X -= n * floor(X / n);
+        if (X >= n) X -= n; /* round-off of the line above */
+    } else {
+        X = X < 0.0 ? 0.0 : (X > n ? (double)n : X);
+    }
+    const int i0 = cp_delta_first_cell(X, S);
+    int kept = 0, dropped = 0;
+    double sum = 0.0;
+    for (int k = 0; k < S; k++) {
+        int i = i0 + k;
+        double wk = phi(i + 0.5 - X);
+        if (periodic) {
+            i %= n;
+            if (i < 0) i += n;
+        } else if (i < 0 || i >= n) {
+            i = i < 0 ? 0 : n - 1;
+            wk = 0.0;
+            dropped = 1;
+            kept--;
+        }
+        kept++;
+        idx[k] = i;
+        w[k] = wk;
+        sum += wk;
+    }
+    if (dropped) {
+        const double inv = 1.0 / sum;
+        for (int k = 0; k < S; k++) w[k] *= inv;
+    }
+    return kept;
+}
+
+#endif /* CP_DELTA_H */

@@ -1,0 +1,440 @@
+/* ib.c — tiled immersed-boundary spread and interpolation.
+ *
+ * Each kernel (delta.h) gets its own stencil, interpolate and spread routine,
+ * generated below with the support width S a compile-time constant; cp_ib
+ * picks the triple once at create, so no numerical loop branches on the
+ * kernel. Per bead the stencil is stored as 3 x S cell indices and weights
+ * (padded to 4): set_positions computes them once and interpolation and
+ * spreading reuse them, which makes the two exact adjoints.
+ * The contract of every public function is in ib.h.
+ */
+#include "ib.h"
+#include "delta.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#define W4 CP_DELTA_MAX_WIDTH
+#define SPB (3 * W4) /* stencil entries per bead */
+
+typedef struct {
+    void (*stencil)(cp_ib *ib, long nb, const double *restrict x,
+                    const double *restrict y, const double *restrict z);
+    void (*interp1)(const cp_ib *ib, const cp_real *restrict f,
+                    double *restrict o);
+    void (*interp3)(const cp_ib *ib, const cp_real *restrict fx,
+                    const cp_real *restrict fy, const cp_real *restrict fz,
+                    double *restrict ox, double *restrict oy,
+                    double *restrict oz);
+    void (*spread1)(const cp_ib *ib, const double *restrict v,
+                    cp_real *restrict f);
+    void (*spread3)(const cp_ib *ib, const double *restrict vx,
+                    const double *restrict vy, const double *restrict vz,
+                    cp_real *restrict fx, cp_real *restrict fy,
+                    cp_real *restrict fz);
+} cp_ib_ops;
+
+struct cp_ib {
+    int n[3], periodic[3];
+    cp_ib_kernel kernel;
+    int width;
+    long cap, nb;
+    /* tiling: per axis a cell -> tile map; tiles numbered tx + Tx*(ty + Ty*tz) */
+    int ntiles[3], ntile_total, ncol[3], ncolours;
+    int *tile_of_cell[3];
+    int *tile_colour;  /* ntile_total */
+    int *tile_start;   /* ntile_total + 1: beads of tile t are order[start[t]..] */
+    int *nonempty;     /* non-empty tiles grouped by colour, ascending       */
+    int ne_start[9];   /* colour c: nonempty[ne_start[c] .. ne_start[c+1])    */
+    long *order;       /* cap: bead indices sorted by tile, stable            */
+    int *bead_tile;    /* cap: tile of each bead, -1 if not finite           */
+    int32_t *idx;      /* cap * SPB cell indices per axis                     */
+    double *w;         /* cap * SPB weights                                   */
+    cp_status status;  /* of the last set_positions (shared by the team)     */
+    cp_ib_ops ops;
+};
+
+/* ---- per-kernel routines ------------------------------------------------ */
+
+static inline __attribute__((always_inline)) void
+stencil_range(cp_ib *ib, long nb, const double *restrict x,
+              const double *restrict y, const double *restrict z,
+              double (*phi)(double), const int S)
+{
+    const double *pos[3] = {x, y, z};
+#pragma omp for schedule(static)
+    for (long b = 0; b < nb; b++) {
+        int32_t *ib_idx = ib->idx + b * SPB;
+        double *ib_w = ib->w + b * SPB;
+        int cell[3], ok = 1;
+        for (int a = 0; a < 3; a++) {
+            double X = pos[a][b];
+            if (!isfinite(X)) { ok = 0; break; }
+            int id[W4];
+            double wk[W4];
+            cp_delta_stencil(phi, S, X, ib->n[a], ib->periodic[a], id, wk);
+            for (int k = 0; k < W4; k++) {
+                ib_idx[a * W4 + k] = k < S ? id[k] : id[0];
+                ib_w[a * W4 + k] = k < S ? wk[k] : 0.0;
+            }
+            /* the tile is that of the cell holding the (wrapped or clamped)
+             * position; the support reaches at most S/2 + 1 cells beyond
+             * it, less than a tile width */
+            double Xw = X;
+            if (ib->periodic[a]) Xw -= ib->n[a] * floor(Xw / ib->n[a]);
+            int c = (int)floor(Xw);
+            if (c < 0) c = 0;
+            if (c >= ib->n[a]) c = ib->n[a] - 1;
+            cell[a] = ib->tile_of_cell[a][c];
+        }
+        if (!ok) {
+            for (int k = 0; k < SPB; k++) { ib_idx[k] = 0; ib_w[k] = 0.0; }
+            ib->bead_tile[b] = -1;
+        } else {
+            ib->bead_tile[b] =
+                cell[0] + ib->ntiles[0] * (cell[1] + ib->ntiles[1] * cell[2]);
+        }
+    }
+}
+
+/* interpolate ncomp (1 or 3) fields at beads [all bound beads] */
+static inline __attribute__((always_inline)) void
+interp_range(const cp_ib *ib, const cp_real *const *f, double *const *o,
+             const int ncomp, const int S)
+{
+    const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
+    const long nb = ib->nb;
+#pragma omp for schedule(static)
+    for (long b = 0; b < nb; b++) {
+        const int32_t *id = ib->idx + b * SPB;
+        const double *w = ib->w + b * SPB;
+        double acc[3] = {0.0, 0.0, 0.0};
+        for (int k = 0; k < S; k++) {
+            const size_t cz = (size_t)id[2 * W4 + k] * nxy;
+            for (int j = 0; j < S; j++) {
+                const size_t cyz = cz + (size_t)id[W4 + j] * nx;
+                const double wyz = w[2 * W4 + k] * w[W4 + j];
+                for (int m = 0; m < ncomp; m++) {
+                    const cp_real *restrict fm = f[m];
+                    double s = 0.0;
+                    for (int i = 0; i < S; i++) s += w[i] * fm[cyz + id[i]];
+                    acc[m] += wyz * s;
+                }
+            }
+        }
+        for (int m = 0; m < ncomp; m++) o[m][b] = acc[m];
+    }
+}
+
+/* spread ncomp bead values, tile by tile, colour by colour */
+static inline __attribute__((always_inline)) void
+spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
+             const int ncomp, const int S)
+{
+    const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
+    for (int col = 0; col < ib->ncolours; col++) {
+        /* tiles of one colour have disjoint footprints: any thread may take
+         * any tile; the order inside a tile is fixed */
+#pragma omp for schedule(dynamic, 1)
+        for (int t = ib->ne_start[col]; t < ib->ne_start[col + 1]; t++) {
+            const int tile = ib->nonempty[t];
+            for (int q = ib->tile_start[tile]; q < ib->tile_start[tile + 1]; q++) {
+                const long b = ib->order[q];
+                const int32_t *id = ib->idx + b * SPB;
+                const double *w = ib->w + b * SPB;
+                double vb[3];
+                for (int m = 0; m < ncomp; m++) vb[m] = v[m][b];
+                for (int k = 0; k < S; k++) {
+                    const size_t cz = (size_t)id[2 * W4 + k] * nxy;
+                    for (int j = 0; j < S; j++) {
+                        const size_t cyz = cz + (size_t)id[W4 + j] * nx;
+                        const double wyz = w[2 * W4 + k] * w[W4 + j];
+                        for (int m = 0; m < ncomp; m++) {
+                            cp_real *restrict fm = f[m];
+                            const double s = wyz * vb[m];
+                            for (int i = 0; i < S; i++) {
+                                const size_t c = cyz + (size_t)id[i];
+                                fm[c] = (cp_real)(fm[c] + w[i] * s);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#define CP_IB_INSTANCE(NAME, PHI, S)                                           \
+    static void stencil_##NAME(cp_ib *ib, long nb, const double *restrict x,   \
+                               const double *restrict y,                       \
+                               const double *restrict z)                       \
+    {                                                                          \
+        stencil_range(ib, nb, x, y, z, PHI, S);                                \
+    }                                                                          \
+    static void interp1_##NAME(const cp_ib *ib, const cp_real *restrict f,     \
+                               double *restrict o)                             \
+    {                                                                          \
+        const cp_real *ff[1] = {f};                                            \
+        double *oo[1] = {o};                                                   \
+        interp_range(ib, ff, oo, 1, S);                                        \
+    }                                                                          \
+    static void interp3_##NAME(const cp_ib *ib, const cp_real *restrict fx,    \
+                               const cp_real *restrict fy,                     \
+                               const cp_real *restrict fz,                     \
+                               double *restrict ox, double *restrict oy,       \
+                               double *restrict oz)                            \
+    {                                                                          \
+        const cp_real *ff[3] = {fx, fy, fz};                                   \
+        double *oo[3] = {ox, oy, oz};                                          \
+        interp_range(ib, ff, oo, 3, S);                                        \
+    }                                                                          \
+    static void spread1_##NAME(const cp_ib *ib, const double *restrict v,      \
+                               cp_real *restrict f)                            \
+    {                                                                          \
+        const double *vv[1] = {v};                                             \
+        cp_real *ff[1] = {f};                                                  \
+        spread_tiles(ib, vv, ff, 1, S);                                        \
+    }                                                                          \
+    static void spread3_##NAME(const cp_ib *ib, const double *restrict vx,     \
+                               const double *restrict vy,                      \
+                               const double *restrict vz,                      \
+                               cp_real *restrict fx, cp_real *restrict fy,     \
+                               cp_real *restrict fz)                           \
+    {                                                                          \
+        const double *vv[3] = {vx, vy, vz};                                    \
+        cp_real *ff[3] = {fx, fy, fz};                                         \
+        spread_tiles(ib, vv, ff, 3, S);                                        \
+    }
+
+CP_IB_INSTANCE(peskin4, cp_delta_peskin4, 4)
+CP_IB_INSTANCE(roma3, cp_delta_roma3, 3)
+CP_IB_INSTANCE(linear2, cp_delta_linear2, 2)
+
+#define CP_IB_OPS(NAME)                                                        \
+    {stencil_##NAME, interp1_##NAME, interp3_##NAME, spread1_##NAME,           \
+     spread3_##NAME}
+static const cp_ib_ops cp_ib_ops_table[3] = {
+    CP_IB_OPS(peskin4), CP_IB_OPS(roma3), CP_IB_OPS(linear2)};
+static const char *const cp_ib_names[3] = {"peskin4", "roma3", "linear2"};
+static const int cp_ib_widths[3] = {4, 3, 2};
+
+/* ---- setup --------------------------------------------------------------- */
+
+cp_status cp_ib_kernel_from_name(const char *name, cp_ib_kernel *k, cp_msg *msg)
+{
+    if (!name || !*name) { *k = CP_IB_PESKIN4; return CP_OK; }
+    for (int i = 0; i < 3; i++)
+        if (strcmp(name, cp_ib_names[i]) == 0) { *k = (cp_ib_kernel)i; return CP_OK; }
+    return cp_fail(msg, CP_ERR_PARAM,
+                   "unknown IB delta kernel '%s'; use peskin4, roma3 or linear2",
+                   name);
+}
+
+const char *cp_ib_kernel_name(cp_ib_kernel k)
+{
+    return (unsigned)k < 3 ? cp_ib_names[k] : "unknown";
+}
+
+int cp_ib_kernel_width(cp_ib_kernel k) { return (unsigned)k < 3 ? cp_ib_widths[k] : 0; }
+
+void cp_ib_params_default(cp_ib_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->nx = p->ny = p->nz = 1;
+    p->periodic[0] = p->periodic[1] = p->periodic[2] = 1;
+    p->kernel = CP_IB_PESKIN4;
+    p->max_beads = 1;
+    p->tile = 0;
+}
+
+void cp_ib_destroy(cp_ib **ibp)
+{
+    if (!ibp || !*ibp) return;
+    cp_ib *ib = *ibp;
+    for (int a = 0; a < 3; a++) cp_free(ib->tile_of_cell[a]);
+    cp_free(ib->tile_colour);
+    cp_free(ib->tile_start);
+    cp_free(ib->nonempty);
+    cp_free(ib->order);
+    cp_free(ib->bead_tile);
+    cp_free(ib->idx);
+    cp_free(ib->w);
+    cp_free(ib);
+    *ibp = NULL;
+}
+
+cp_status cp_ib_create(cp_ib **out, const cp_ib_params *p, cp_msg *msg)
+{
+    *out = NULL;
+    const int n[3] = {p->nx, p->ny, p->nz};
+    const char *ax = "xyz";
+    if ((unsigned)p->kernel > 2)
+        return cp_fail(msg, CP_ERR_PARAM, "unknown IB delta kernel %d",
+                       (int)p->kernel);
+    const int S = cp_ib_widths[p->kernel];
+    for (int a = 0; a < 3; a++) {
+        if (n[a] < 1 || n[a] > (1 << 20))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "IB grid size n%c = %d is outside [1, 2^20]", ax[a], n[a]);
+        if (p->periodic[a] != 0 && p->periodic[a] != 1)
+            return cp_fail(msg, CP_ERR_PARAM, "periodic[%c] = %d must be 0 or 1",
+                           ax[a], p->periodic[a]);
+    }
+    if (p->max_beads < 0 || p->max_beads > (1L << 30))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "IB capacity max_beads = %ld is outside [0, 2^30]",
+                       p->max_beads);
+    if ((double)n[0] * n[1] * n[2] > (double)INT32_MAX)
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "IB grid of %.3g cells exceeds the 32-bit index limit",
+                       (double)n[0] * n[1] * n[2]);
+    int T = p->tile > 0 ? p->tile : 8;
+    if (T < S) T = S; /* same-colour tiles must be a full support apart */
+
+    cp_ib *ib = cp_alloc(sizeof *ib);
+    if (!ib) return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate the IB object");
+    ib->kernel = p->kernel;
+    ib->width = S;
+    ib->ops = cp_ib_ops_table[p->kernel];
+    ib->cap = p->max_beads;
+    int ok = 1;
+    for (int a = 0; a < 3; a++) {
+        ib->n[a] = n[a];
+        ib->periodic[a] = p->periodic[a];
+        /* tiles of at least T cells; on a periodic axis an even count (or
+         * one tile), so that alternating colours also differ across the
+         * wrap */
+        int nt = n[a] / T;
+        if (nt < 1) nt = 1;
+        if (p->periodic[a] && nt > 1 && nt % 2) nt--;
+        ib->ntiles[a] = nt;
+        ib->ncol[a] = nt > 1 ? 2 : 1;
+        ib->tile_of_cell[a] = cp_alloc((size_t)n[a] * sizeof(int));
+        ok = ok && ib->tile_of_cell[a];
+        if (ok) /* tile t covers cells [t*n/nt, (t+1)*n/nt): widths >= T */
+            for (int t = 0; t < nt; t++)
+                for (long c = (long)t * n[a] / nt; c < (long)(t + 1) * n[a] / nt; c++)
+                    ib->tile_of_cell[a][c] = t;
+    }
+    ib->ntile_total = ib->ntiles[0] * ib->ntiles[1] * ib->ntiles[2];
+    ib->ncolours = ib->ncol[0] * ib->ncol[1] * ib->ncol[2];
+    const size_t nt = (size_t)ib->ntile_total;
+    const size_t cap = (size_t)(ib->cap > 0 ? ib->cap : 1);
+    ib->tile_colour = cp_alloc(nt * sizeof(int));
+    ib->tile_start = cp_alloc((nt + 1) * sizeof(int));
+    ib->nonempty = cp_alloc(nt * sizeof(int));
+    ib->order = cp_alloc(cap * sizeof(long));
+    ib->bead_tile = cp_alloc(cap * sizeof(int));
+    ib->idx = cp_alloc(cap * SPB * sizeof(int32_t));
+    ib->w = cp_alloc(cap * SPB * sizeof(double));
+    ok = ok && ib->tile_colour && ib->tile_start && ib->nonempty && ib->order &&
+         ib->bead_tile && ib->idx && ib->w;
+    if (!ok) {
+        cp_ib_destroy(&ib);
+        return cp_fail(msg, CP_ERR_NOMEM,
+                       "cannot allocate IB buffers for %ld beads (%.3g MB)",
+                       p->max_beads,
+                       (double)cap * (SPB * 12 + 12) / 1e6);
+    }
+    for (int tz = 0; tz < ib->ntiles[2]; tz++)
+        for (int ty = 0; ty < ib->ntiles[1]; ty++)
+            for (int tx = 0; tx < ib->ntiles[0]; tx++) {
+                int t = tx + ib->ntiles[0] * (ty + ib->ntiles[1] * tz);
+                ib->tile_colour[t] = (tx % ib->ncol[0]) +
+                                     ib->ncol[0] * ((ty % ib->ncol[1]) +
+                                                    ib->ncol[1] * (tz % ib->ncol[2]));
+            }
+    ib->status = CP_OK;
+    *out = ib;
+    return CP_OK;
+}
+
+/* ---- per step ------------------------------------------------------------ */
+
+/* Stable counting sort of beads by tile and the per-colour lists of
+ * non-empty tiles. Serial: O(nb + ntiles), a few percent of a spread. */
+static void bin_beads(cp_ib *ib, long nb)
+{
+    const int nt = ib->ntile_total;
+    int *start = ib->tile_start;
+    memset(start, 0, (size_t)(nt + 1) * sizeof(int));
+    int bad = 0;
+    for (long b = 0; b < nb; b++) {
+        int t = ib->bead_tile[b];
+        if (t < 0) { bad = 1; continue; }
+        start[t + 1]++;
+    }
+    for (int t = 0; t < nt; t++) start[t + 1] += start[t];
+    /* scatter with a running cursor per tile: reuse nonempty[] as cursor */
+    int *cur = ib->nonempty;
+    memcpy(cur, start, (size_t)nt * sizeof(int));
+    for (long b = 0; b < nb; b++) {
+        int t = ib->bead_tile[b];
+        if (t >= 0) ib->order[cur[t]++] = b;
+    }
+    int q = 0;
+    for (int col = 0; col < ib->ncolours; col++) {
+        ib->ne_start[col] = q;
+        for (int t = 0; t < nt; t++)
+            if (ib->tile_colour[t] == col && start[t + 1] > start[t])
+                ib->nonempty[q++] = t;
+    }
+    ib->ne_start[ib->ncolours] = q;
+    ib->nb = nb;
+    ib->status = bad ? CP_ERR_UNSTABLE : CP_OK;
+}
+
+cp_status cp_ib_set_positions(cp_ib *ib, long nb, const double *restrict x,
+                              const double *restrict y,
+                              const double *restrict z)
+{
+    if (nb < 0 || nb > ib->cap) return CP_ERR_PARAM;
+    ib->ops.stencil(ib, nb, x, y, z);
+#pragma omp single
+    bin_beads(ib, nb);
+    return ib->status;
+}
+
+long cp_ib_nbeads(const cp_ib *ib) { return ib->nb; }
+
+void cp_ib_interp_scalar(const cp_ib *ib, const cp_real *restrict field,
+                         double *restrict out)
+{
+    ib->ops.interp1(ib, field, out);
+}
+
+void cp_ib_interp_vec(const cp_ib *ib, const cp_real *restrict fx,
+                      const cp_real *restrict fy, const cp_real *restrict fz,
+                      double *restrict ox, double *restrict oy,
+                      double *restrict oz)
+{
+    ib->ops.interp3(ib, fx, fy, fz, ox, oy, oz);
+}
+
+void cp_ib_spread_scalar(const cp_ib *ib, const double *restrict val,
+                         cp_real *restrict field)
+{
+    ib->ops.spread1(ib, val, field);
+}
+
+void cp_ib_spread_vec(const cp_ib *ib, const double *restrict vx,
+                      const double *restrict vy, const double *restrict vz,
+                      cp_real *restrict fx, cp_real *restrict fy,
+                      cp_real *restrict fz)
+{
+    ib->ops.spread3(ib, vx, vy, vz, fx, fy, fz);
+}
+
+void cp_ib_tiling(const cp_ib *ib, int ntiles[3], int *ncolours)
+{
+    for (int a = 0; a < 3; a++) ntiles[a] = ib->ntiles[a];
+    *ncolours = ib->ncolours;
+}
+
+double cp_ib_bytes_per_bead(const cp_ib *ib, int spread)
+{
+    const double S = ib->width;
+    const double cells = S * S * S * 3.0 * sizeof(cp_real) * (spread ? 2.0 : 1.0);
+    return cells + SPB * (sizeof(int32_t) + sizeof(double)) + 3.0 * sizeof(double);
+}
