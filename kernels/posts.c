@@ -1,0 +1,580 @@
+/* posts.c — bead-chain posts: validation, stable-dt check, forces, update.
+ * The contract of every public function is in posts.h; the choice of the
+ * constants is argued in POSTS.md. */
+#include "posts.h"
+
+#include <math.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+void cp_posts_params_default(cp_posts_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->nx = 40;
+    p->ny = 40;
+    p->nz = 10;
+    p->dt = 1.0;
+    p->eta = 1.0 / 6.0; /* tau = 1, rho0 = 1 */
+}
+
+void cp_post_spec_default(cp_post_spec *s)
+{
+    memset(s, 0, sizeof *s);
+    s->d = 1.0;
+    s->nbeads = 5;
+    s->l0 = 1.75;
+    s->a = 1.3;
+    s->kappa_b = 1.59e-4; /* 0.057 pN mm^2 in lattice units (POSTS.md) */
+    s->k_s = CP_POSTS_K_STRETCH;
+    s->coating = CP_COAT_NONE;
+}
+
+/* resolved constants: defaults for zeros */
+static double or_default(double v, double d) { return v > 0 ? v : d; }
+
+static void resolve(const cp_posts_params *in, cp_posts_params *out)
+{
+    *out = *in;
+    out->k_anchor = or_default(in->k_anchor, CP_POSTS_K_ANCHOR);
+    out->morse_eps = or_default(in->morse_eps, CP_POSTS_MORSE_EPS);
+    out->morse_alpha = or_default(in->morse_alpha, CP_POSTS_MORSE_ALPHA);
+    out->wall_eps = or_default(in->wall_eps, CP_POSTS_MORSE_EPS);
+    out->wall_alpha = or_default(in->wall_alpha, CP_POSTS_MORSE_ALPHA);
+    out->f_design = or_default(in->f_design, CP_POSTS_F_DESIGN);
+}
+
+/* Morse repulsion of the shifted branch U = eps (s - 1)^2, s = e^{alpha (r0
+ * - r)}, r < r0: force magnitude -dU/dr (positive = repulsive). */
+static inline double morse_force(double r, double r0, double eps, double alpha)
+{
+    if (r >= r0) return 0.0;
+    const double s = exp(alpha * (r0 - r));
+    return 2.0 * eps * alpha * s * (s - 1.0);
+}
+
+static inline double morse_energy(double r, double r0, double eps, double alpha)
+{
+    if (r >= r0) return 0.0;
+    const double s = exp(alpha * (r0 - r));
+    return eps * (s - 1.0) * (s - 1.0);
+}
+
+/* Stiffness -dF/dr of the Morse branch where its force equals F, and the
+ * overlap r0 - r there: s solves 2 eps alpha s (s - 1) = F. */
+static void morse_at_force(double F, double eps, double alpha, double *k,
+                           double *overlap)
+{
+    const double s = 0.5 * (1.0 + sqrt(1.0 + 2.0 * F / (eps * alpha)));
+    *k = 2.0 * eps * alpha * alpha * (2.0 * s * s - s);
+    *overlap = log(s) / alpha;
+}
+
+static int bad_nonneg(double v) { return !isfinite(v) || v < 0; }
+static int bad_pos(double v) { return !isfinite(v) || !(v > 0); }
+
+/* The message of a failed dt check: names the spring, its constant and the
+ * largest dt that passes. */
+static cp_status unstable(cp_msg *msg, const char *spring, int post, const char *pname,
+                          double pval, double lam, double M, double dt, double dtmax)
+{
+#define CP_UNSTABLE_FMT                                                        \
+    " (%s = %g) makes the explicit bead update unstable: lambda M dt = %.3g "  \
+    "exceeds %.3g (lambda = %.4g, M = %.4g, dt = %g); the largest dt that "    \
+    "passes is %.4g"
+    if (post >= 0)
+        return cp_fail(msg, CP_ERR_UNSTABLE, "posts: the %s of post %d" CP_UNSTABLE_FMT,
+                       spring, post, pname, pval, lam * M * dt, CP_POSTS_STAB_LIMIT, lam,
+                       M, dt, dtmax);
+    return cp_fail(msg, CP_ERR_UNSTABLE, "posts: the %s" CP_UNSTABLE_FMT, spring, pname,
+                   pval, lam * M * dt, CP_POSTS_STAB_LIMIT, lam, M, dt, dtmax);
+#undef CP_UNSTABLE_FMT
+}
+
+cp_status cp_posts_check(const cp_posts_params *pin, int nposts,
+                         const cp_post_spec *specs, cp_posts_stability *stab,
+                         cp_msg *msg)
+{
+    cp_posts_params p;
+    const int n[3] = {pin->nx, pin->ny, pin->nz};
+    const char *ax = "xyz";
+    for (int a = 0; a < 3; a++)
+        if (n[a] < 1)
+            return cp_fail(msg, CP_ERR_PARAM, "posts: chamber size n%c = %d must be >= 1",
+                           ax[a], n[a]);
+    if (nposts < 0)
+        return cp_fail(msg, CP_ERR_PARAM, "posts: number of posts %d is negative", nposts);
+    if (bad_pos(pin->dt))
+        return cp_fail(msg, CP_ERR_PARAM, "posts: time step dt = %g must be positive", pin->dt);
+    if (bad_pos(pin->eta))
+        return cp_fail(msg, CP_ERR_PARAM, "posts: viscosity eta = %g must be positive",
+                       pin->eta);
+    const struct { const char *name; double v; } glob[] = {
+        {"anchor stiffness k_anchor", pin->k_anchor},
+        {"Morse depth morse_eps", pin->morse_eps},
+        {"Morse steepness morse_alpha", pin->morse_alpha},
+        {"wall Morse depth wall_eps", pin->wall_eps},
+        {"wall Morse steepness wall_alpha", pin->wall_alpha},
+        {"design force f_design", pin->f_design}};
+    for (size_t i = 0; i < sizeof glob / sizeof glob[0]; i++)
+        if (bad_nonneg(glob[i].v))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "posts: %s = %g must be finite and >= 0 (0 selects the default)",
+                           glob[i].name, glob[i].v);
+    resolve(pin, &p);
+
+    double amin = INFINITY, lam_s = 0, lam_b = 0, lam_chain = 0;
+    int ps_max = -1, pb_max = -1;
+    for (int q = 0; q < nposts; q++) {
+        const cp_post_spec *s = &specs[q];
+        if (s->nbeads < 2)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d has N = %d beads; a post needs N >= 2", q, s->nbeads);
+        if (bad_pos(s->l0))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d: bond length l0 = %g must be positive", q, s->l0);
+        if (bad_pos(s->a))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d: bead radius a = %g must be positive", q, s->a);
+        if (bad_pos(s->d))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d: anchor height d = %g must be positive", q, s->d);
+        if (bad_nonneg(s->kappa_b))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d: bending stiffness kappa_b = %g must be finite and >= 0",
+                           q, s->kappa_b);
+        if (bad_nonneg(s->k_s))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d: stretching stiffness k_s = %g must be finite and >= 0 "
+                           "(0 selects the default %g)",
+                           q, s->k_s, CP_POSTS_K_STRETCH);
+        if (!isfinite(s->x0) || !isfinite(s->y0))
+            return cp_fail(msg, CP_ERR_PARAM, "post %d: anchor is not finite", q);
+        const double xy[2] = {s->x0, s->y0};
+        for (int a = 0; a < 2; a++) {
+            if (pin->periodic[a]) continue;
+            if (xy[a] < s->a || xy[a] > n[a] - s->a)
+                return cp_fail(msg, CP_ERR_PARAM,
+                               "post %d: anchor %c0 = %g is outside the chamber or closer "
+                               "than its radius a = %g to a side wall (allowed [%g, %g])",
+                               q, ax[a], xy[a], s->a, s->a, n[a] - s->a);
+        }
+        const double tip = s->d + (s->nbeads - 1) * s->l0;
+        if (!pin->periodic[2] && tip > n[2] - 0.5 * s->a)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d is taller than the chamber: tip height d + (N-1) l0 = %g "
+                           "exceeds nz - a/2 = %g; shorten the post or raise the chamber",
+                           q, tip, n[2] - 0.5 * s->a);
+        if (pin->periodic[2] && tip + s->a >= n[2])
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d is taller than the periodic box: tip height %g + a "
+                           "reaches nz = %d",
+                           q, tip, n[2]);
+        amin = fmin(amin, s->a);
+        const double ks = or_default(s->k_s, CP_POSTS_K_STRETCH);
+        const double lb = 16.0 * s->kappa_b / (s->l0 * s->l0 * s->l0);
+        if (4.0 * ks > lam_s) { lam_s = 4.0 * ks; ps_max = q; }
+        if (lb > lam_b) { lam_b = lb; pb_max = q; }
+        /* Gershgorin on one chain: interior bead 4 k_s, bead 0 2 k_s + k_a */
+        lam_chain = fmax(lam_chain, fmax(4.0 * ks, 2.0 * ks + p.k_anchor) + lb);
+    }
+    /* overlapping anchors: bead-0 spheres intersect (O(P^2), setup only) */
+    for (int q = 0; q < nposts; q++)
+        for (int r = q + 1; r < nposts; r++) {
+            double dx = specs[r].x0 - specs[q].x0, dy = specs[r].y0 - specs[q].y0;
+            if (pin->periodic[0]) dx -= n[0] * nearbyint(dx / n[0]);
+            if (pin->periodic[1]) dy -= n[1] * nearbyint(dy / n[1]);
+            const double dist = sqrt(dx * dx + dy * dy), amn = specs[q].a + specs[r].a;
+            if (dist < amn)
+                return cp_fail(msg, CP_ERR_PARAM,
+                               "posts %d and %d have overlapping anchors: distance %g is "
+                               "less than a_%d + a_%d = %g",
+                               q, r, dist, q, r, amn);
+        }
+
+    /* Stability of the explicit bead update. A bead moves with the fluid;
+     * a force F on it, spread into the fluid, moves the fluid at the bead by
+     * F / (6 pi eta a) once the Stokes flow has developed (a^2/nu ~ 10
+     * steps; the instantaneous response, F sum phi^2 ~ 0.05 F per step for
+     * peskin4, is smaller). So the coupled beads behave as overdamped beads
+     * with mobility M_eff = 1/(6 pi eta a), and r += dt M F with stiffness
+     * eigenvalue lambda is stable for lambda M dt < 2. The optional mobility
+     * term adds its own M. */
+    cp_posts_stability st;
+    memset(&st, 0, sizeof st);
+    if (nposts == 0) amin = 1.0;
+    const double Ms = 1.0 / (6.0 * M_PI * p.eta * amin);
+    st.mobility = pin->no_fluid ? Ms : Ms * (1.0 + (pin->use_mobility ? 1.0 : 0.0));
+    double km, kw;
+    morse_at_force(p.f_design, p.morse_eps, p.morse_alpha, &km, &st.morse_overlap);
+    morse_at_force(p.f_design, p.wall_eps, p.wall_alpha, &kw, &st.wall_overlap);
+    st.lambda_stretch = lam_s;
+    st.lambda_bend = lam_b;
+    st.lambda_anchor = nposts ? p.k_anchor : 0.0;
+    st.lambda_morse = nposts ? 2.0 * km : 0.0; /* pressed from two sides */
+    st.lambda_wall = nposts ? kw : 0.0;
+    st.lambda_total = lam_chain + st.lambda_morse + st.lambda_wall;
+    const double L = CP_POSTS_STAB_LIMIT, M = st.mobility;
+#define DTMAX(lam) ((lam) > 0 ? L / ((lam) * M) : INFINITY)
+    st.dt_stretch = DTMAX(st.lambda_stretch);
+    st.dt_bend = DTMAX(st.lambda_bend);
+    st.dt_anchor = DTMAX(st.lambda_anchor);
+    st.dt_morse = DTMAX(st.lambda_morse);
+    st.dt_wall = DTMAX(st.lambda_wall);
+    st.dt_total = DTMAX(st.lambda_total);
+#undef DTMAX
+    if (stab) *stab = st;
+    const double dt = pin->dt;
+    if (dt > st.dt_stretch)
+        return unstable(msg, "stretching spring", ps_max, "k_s",
+                        or_default(specs[ps_max].k_s, CP_POSTS_K_STRETCH),
+                        st.lambda_stretch, M, dt, st.dt_stretch);
+    if (dt > st.dt_bend)
+        return unstable(msg, "bending stiffness", pb_max, "kappa_b",
+                        specs[pb_max].kappa_b, st.lambda_bend, M, dt, st.dt_bend);
+    if (dt > st.dt_anchor)
+        return unstable(msg, "anchor spring", -1, "k_anchor", p.k_anchor,
+                        st.lambda_anchor, M, dt, st.dt_anchor);
+    if (dt > st.dt_morse)
+        return unstable(msg, "bead-bead Morse spring at f_design", -1, "morse_eps",
+                        p.morse_eps, st.lambda_morse, M, dt, st.dt_morse);
+    if (dt > st.dt_wall)
+        return unstable(msg, "bead-wall Morse spring at f_design", -1, "wall_eps",
+                        p.wall_eps, st.lambda_wall, M, dt, st.dt_wall);
+    if (dt > st.dt_total)
+        return unstable(msg, "sum of all springs (stretching, anchor, bending, Morse)",
+                        -1, "lambda_total", st.lambda_total, st.lambda_total, M, dt,
+                        st.dt_total);
+    return CP_OK;
+}
+
+void cp_posts_destroy(cp_posts **psp)
+{
+    if (!psp || !*psp) return;
+    cp_posts *ps = *psp;
+    cp_free(ps->spec);
+    cp_free(ps->first);
+    double *arrs[9] = {ps->x, ps->y, ps->z, ps->fx, ps->fy, ps->fz, ps->ux, ps->uy, ps->uz};
+    for (int i = 0; i < 9; i++) cp_free(arrs[i]);
+    cp_free(ps->post_of);
+    cp_free(ps->cell_start);
+    cp_free(ps->cell_beads);
+    cp_free(ps->bead_cell);
+    cp_free(ps);
+    *psp = NULL;
+}
+
+cp_status cp_posts_create(cp_posts **out, const cp_posts_params *p, int nposts,
+                          const cp_post_spec *specs, cp_msg *msg)
+{
+    *out = NULL;
+    cp_posts_stability st;
+    CP_TRY(cp_posts_check(p, nposts, specs, &st, msg));
+    cp_posts *ps = cp_alloc(sizeof *ps);
+    if (!ps) return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate posts");
+    resolve(p, &ps->par);
+    ps->stab = st;
+    ps->nposts = nposts;
+    long nb = 0;
+    double amax = 0;
+    for (int q = 0; q < nposts; q++) {
+        nb += specs[q].nbeads;
+        amax = fmax(amax, specs[q].a);
+    }
+    ps->nbeads = nb;
+    const size_t nbs = (size_t)(nb > 0 ? nb : 1);
+    ps->spec = cp_alloc((size_t)(nposts > 0 ? nposts : 1) * sizeof(cp_post_spec));
+    ps->first = cp_alloc((size_t)(nposts + 1) * sizeof(long));
+    double **arrs[9] = {&ps->x, &ps->y, &ps->z, &ps->fx, &ps->fy, &ps->fz,
+                        &ps->ux, &ps->uy, &ps->uz};
+    int ok = ps->spec && ps->first;
+    for (int i = 0; i < 9; i++) {
+        *arrs[i] = cp_alloc(nbs * sizeof(double));
+        ok = ok && *arrs[i];
+    }
+    ps->post_of = cp_alloc(nbs * sizeof(int));
+    /* cell list: cells at least the largest Morse range 2 a_max wide; an axis
+     * with fewer than 3 cells uses one (periodic neighbours would repeat) */
+    ps->rcut = 2.0 * amax;
+    const int n[3] = {p->nx, p->ny, p->nz};
+    size_t ncells = 1;
+    for (int a = 0; a < 3; a++) {
+        int nc = amax > 0 ? (int)floor(n[a] / ps->rcut) : 1;
+        if (nc < 3) nc = 1;
+        if (nc > 1024) nc = 1024;
+        ps->ncell[a] = nc;
+        ps->cell_w[a] = (double)n[a] / nc;
+        ncells *= (size_t)nc;
+    }
+    ps->cell_start = cp_alloc((ncells + 1) * sizeof(int));
+    ps->cell_beads = cp_alloc(nbs * sizeof(long));
+    ps->bead_cell = cp_alloc(nbs * sizeof(int));
+    ok = ok && ps->post_of && ps->cell_start && ps->cell_beads && ps->bead_cell;
+    if (!ok) {
+        cp_posts_destroy(&ps);
+        return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate %ld beads", nb);
+    }
+    long b = 0;
+    for (int q = 0; q < nposts; q++) {
+        ps->spec[q] = specs[q];
+        if (!(ps->spec[q].k_s > 0)) ps->spec[q].k_s = CP_POSTS_K_STRETCH;
+        ps->first[q] = b;
+        for (int i = 0; i < specs[q].nbeads; i++, b++) {
+            ps->x[b] = specs[q].x0;
+            ps->y[b] = specs[q].y0;
+            ps->z[b] = specs[q].d + i * specs[q].l0;
+            ps->post_of[b] = q;
+        }
+    }
+    ps->first[nposts] = b;
+    *out = ps;
+    return CP_OK;
+}
+
+/* ---- forces ----------------------------------------------------------------- */
+
+/* Elastic and anchor forces of post q, written (not accumulated) into f. */
+static void post_elastic(cp_posts *ps, int q)
+{
+    const cp_post_spec *s = &ps->spec[q];
+    const long b0 = ps->first[q];
+    const int N = s->nbeads;
+    double *restrict fx = ps->fx + b0, *restrict fy = ps->fy + b0, *restrict fz = ps->fz + b0;
+    const double *x = ps->x + b0, *y = ps->y + b0, *z = ps->z + b0;
+    for (int i = 0; i < N; i++) fx[i] = fy[i] = fz[i] = 0.0;
+    const double kb = s->kappa_b / s->l0, ks = s->k_s;
+    /* previous bond's unit tangent and length; the clamp's is vertical */
+    double tp[3] = {0.0, 0.0, 1.0};
+    int have_prev = 0; /* the clamp term has no previous bond to push */
+    double Lp = 1.0;
+    for (int i = 0; i < N - 1; i++) {
+        double d[3] = {x[i + 1] - x[i], y[i + 1] - y[i], z[i + 1] - z[i]};
+        double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (!(L > 1e-300)) L = 1e-300; /* coincident beads: no direction */
+        double t[3] = {d[0] / L, d[1] / L, d[2] / L};
+        /* stretching */
+        const double T = ks * (L - s->l0);
+        fx[i] += T * t[0]; fy[i] += T * t[1]; fz[i] += T * t[2];
+        fx[i + 1] -= T * t[0]; fy[i + 1] -= T * t[1]; fz[i + 1] -= T * t[2];
+        /* bending between the previous tangent (or the clamp) and this one:
+         * F_{i+1} += g, F_i -= g with g = (kb/L)(tp - c t) for this bond,
+         * and the same for the previous bond with the roles swapped */
+        if (kb != 0.0) {
+            const double c = tp[0] * t[0] + tp[1] * t[1] + tp[2] * t[2];
+            double g[3];
+            for (int a = 0; a < 3; a++) g[a] = kb * (tp[a] - c * t[a]) / L;
+            fx[i + 1] += g[0]; fy[i + 1] += g[1]; fz[i + 1] += g[2];
+            fx[i] -= g[0]; fy[i] -= g[1]; fz[i] -= g[2];
+            if (have_prev) {
+                double h[3];
+                for (int a = 0; a < 3; a++) h[a] = kb * (t[a] - c * tp[a]) / Lp;
+                fx[i] += h[0]; fy[i] += h[1]; fz[i] += h[2];
+                fx[i - 1] -= h[0]; fy[i - 1] -= h[1]; fz[i - 1] -= h[2];
+            }
+        }
+        for (int a = 0; a < 3; a++) tp[a] = t[a];
+        Lp = L;
+        have_prev = 1;
+    }
+    /* anchor spring on bead 0 */
+    const double ka = ps->par.k_anchor;
+    fx[0] -= ka * (x[0] - s->x0);
+    fy[0] -= ka * (y[0] - s->y0);
+    fz[0] -= ka * (z[0] - s->d);
+}
+
+static inline int cell_coord(const cp_posts *ps, int a, double X, int n)
+{
+    const int nc = ps->ncell[a];
+    if (nc == 1) return 0;
+    if (ps->par.periodic[a]) X -= n * floor(X / n);
+    int c = (int)floor(X / ps->cell_w[a]);
+    return c < 0 ? 0 : (c >= nc ? nc - 1 : c);
+}
+
+static void build_cells(cp_posts *ps)
+{
+    const int n[3] = {ps->par.nx, ps->par.ny, ps->par.nz};
+    const size_t nc = (size_t)ps->ncell[0] * ps->ncell[1] * ps->ncell[2];
+    int *start = ps->cell_start;
+    memset(start, 0, (nc + 1) * sizeof(int));
+    for (long b = 0; b < ps->nbeads; b++) {
+        int c = cell_coord(ps, 0, ps->x[b], n[0]) +
+                ps->ncell[0] * (cell_coord(ps, 1, ps->y[b], n[1]) +
+                                ps->ncell[1] * cell_coord(ps, 2, ps->z[b], n[2]));
+        ps->bead_cell[b] = c;
+        start[c + 1]++;
+    }
+    for (size_t c = 0; c < nc; c++) start[c + 1] += start[c];
+    /* stable scatter from the back: start[c+1] (the end of cell c) counts
+     * down to the beginning of cell c, so beads stay in increasing order */
+    for (long b = ps->nbeads - 1; b >= 0; b--) {
+        const int c = ps->bead_cell[b];
+        ps->cell_beads[--start[c + 1]] = b;
+    }
+    /* now start[c+1] = begin of cell c: shift left to the usual offsets */
+    for (size_t c = 0; c < nc; c++) start[c] = start[c + 1];
+    start[nc] = (int)ps->nbeads;
+}
+
+/* Steric forces on bead b (added to f[b]): every other bead within its
+ * Morse range, found in the 27 neighbouring cells, and the walls. */
+static void bead_steric(cp_posts *ps, long b)
+{
+    const cp_posts_params *p = &ps->par;
+    const int n[3] = {p->nx, p->ny, p->nz};
+    const int q = ps->post_of[b];
+    const long ib = b - ps->first[q];
+    const double ab = ps->spec[q].a;
+    const double rb[3] = {ps->x[b], ps->y[b], ps->z[b]};
+    double F[3] = {0.0, 0.0, 0.0};
+    const int c = ps->bead_cell[b];
+    const int cc[3] = {c % ps->ncell[0], (c / ps->ncell[0]) % ps->ncell[1],
+                       c / (ps->ncell[0] * ps->ncell[1])};
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        lo[a] = ps->ncell[a] == 1 ? 0 : -1;
+        hi[a] = ps->ncell[a] == 1 ? 0 : 1;
+    }
+    for (int dz = lo[2]; dz <= hi[2]; dz++)
+        for (int dy = lo[1]; dy <= hi[1]; dy++)
+            for (int dx = lo[0]; dx <= hi[0]; dx++) {
+                int nb3[3] = {cc[0] + dx, cc[1] + dy, cc[2] + dz}, skip = 0;
+                for (int a = 0; a < 3; a++) {
+                    if (nb3[a] >= 0 && nb3[a] < ps->ncell[a]) continue;
+                    if (!p->periodic[a]) { skip = 1; break; }
+                    nb3[a] = (nb3[a] + ps->ncell[a]) % ps->ncell[a];
+                }
+                if (skip) continue;
+                const int cn = nb3[0] + ps->ncell[0] * (nb3[1] + ps->ncell[1] * nb3[2]);
+                for (int k = ps->cell_start[cn]; k < ps->cell_start[cn + 1]; k++) {
+                    const long j = ps->cell_beads[k];
+                    if (j == b) continue;
+                    const int qj = ps->post_of[j];
+                    if (qj == q) {
+                        const long dj = (j - ps->first[q]) - ib;
+                        if (dj == 1 || dj == -1) continue; /* bonded neighbours */
+                    }
+                    double d[3] = {rb[0] - ps->x[j], rb[1] - ps->y[j], rb[2] - ps->z[j]};
+                    for (int a = 0; a < 3; a++)
+                        if (p->periodic[a]) d[a] -= n[a] * nearbyint(d[a] / n[a]);
+                    const double r0 = ab + ps->spec[qj].a;
+                    const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if (r2 >= r0 * r0 || r2 < 1e-24) continue;
+                    const double r = sqrt(r2);
+                    const double fm = morse_force(r, r0, p->morse_eps, p->morse_alpha) / r;
+                    F[0] += fm * d[0]; F[1] += fm * d[1]; F[2] += fm * d[2];
+                }
+            }
+    /* walls: r0 = a from each wall face; bead 0 is exempt from the floor */
+    for (int a = 0; a < 3; a++) {
+        if (p->periodic[a]) continue;
+        if (!(a == 2 && ib == 0)) F[a] += morse_force(rb[a], ab, p->wall_eps, p->wall_alpha);
+        F[a] -= morse_force(n[a] - rb[a], ab, p->wall_eps, p->wall_alpha);
+    }
+    ps->fx[b] += F[0];
+    ps->fy[b] += F[1];
+    ps->fz[b] += F[2];
+}
+
+void cp_posts_forces(cp_posts *ps)
+{
+    const int np = ps->nposts;
+    const long nb = ps->nbeads;
+#pragma omp for schedule(static)
+    for (int q = 0; q < np; q++) post_elastic(ps, q);
+#pragma omp single
+    build_cells(ps);
+#pragma omp for schedule(static)
+    for (long b = 0; b < nb; b++) bead_steric(ps, b);
+}
+
+void cp_posts_advance(cp_posts *ps)
+{
+    const long nb = ps->nbeads;
+    const double dt = ps->par.dt, c6 = 6.0 * M_PI * ps->par.eta;
+    const int fluid = !ps->par.no_fluid, mob = ps->par.use_mobility || ps->par.no_fluid;
+    double *restrict x = ps->x, *restrict y = ps->y, *restrict z = ps->z;
+#pragma omp for schedule(static)
+    for (long b = 0; b < nb; b++) {
+        const double M = mob ? 1.0 / (c6 * ps->spec[ps->post_of[b]].a) : 0.0;
+        double vx = M * ps->fx[b], vy = M * ps->fy[b], vz = M * ps->fz[b];
+        if (fluid) { vx += ps->ux[b]; vy += ps->uy[b]; vz += ps->uz[b]; }
+        x[b] += dt * vx;
+        y[b] += dt * vy;
+        z[b] += dt * vz;
+    }
+}
+
+/* ---- diagnostics ------------------------------------------------------------ */
+
+double cp_posts_energy(const cp_posts *ps)
+{
+    const cp_posts_params *p = &ps->par;
+    const int n[3] = {p->nx, p->ny, p->nz};
+    double E = 0.0;
+    for (int q = 0; q < ps->nposts; q++) {
+        const cp_post_spec *s = &ps->spec[q];
+        const long b0 = ps->first[q];
+        const double kb = s->kappa_b / s->l0;
+        double tp[3] = {0.0, 0.0, 1.0};
+        for (int i = 0; i < s->nbeads - 1; i++) {
+            const long b = b0 + i;
+            double d[3] = {ps->x[b + 1] - ps->x[b], ps->y[b + 1] - ps->y[b],
+                           ps->z[b + 1] - ps->z[b]};
+            double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            E += 0.5 * s->k_s * (L - s->l0) * (L - s->l0);
+            double c = (tp[0] * d[0] + tp[1] * d[1] + tp[2] * d[2]) / L;
+            E += kb * (1.0 - c);
+            for (int a = 0; a < 3; a++) tp[a] = d[a] / L;
+        }
+        const double ex = ps->x[b0] - s->x0, ey = ps->y[b0] - s->y0, ez = ps->z[b0] - s->d;
+        E += 0.5 * p->k_anchor * (ex * ex + ey * ey + ez * ez);
+    }
+    /* steric pairs i < j: O(nbeads^2), a diagnostic for tests and small scenes */
+    for (long i = 0; i < ps->nbeads; i++) {
+        const int qi = ps->post_of[i];
+        const double ai = ps->spec[qi].a;
+        const double ri[3] = {ps->x[i], ps->y[i], ps->z[i]};
+        for (long j = i + 1; j < ps->nbeads; j++) {
+            const int qj = ps->post_of[j];
+            if (qj == qi && j - i == 1) continue;
+            double d[3] = {ri[0] - ps->x[j], ri[1] - ps->y[j], ri[2] - ps->z[j]};
+            for (int a = 0; a < 3; a++)
+                if (p->periodic[a]) d[a] -= n[a] * nearbyint(d[a] / n[a]);
+            E += morse_energy(sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]),
+                              ai + ps->spec[qj].a, p->morse_eps, p->morse_alpha);
+        }
+        for (int a = 0; a < 3; a++) {
+            if (p->periodic[a]) continue;
+            if (!(a == 2 && i == ps->first[qi]))
+                E += morse_energy(ri[a], ai, p->wall_eps, p->wall_alpha);
+            E += morse_energy(n[a] - ri[a], ai, p->wall_eps, p->wall_alpha);
+        }
+    }
+    return E;
+}
+
+void cp_posts_external_force(const cp_posts *ps, double ext[3])
+{
+    const cp_posts_params *p = &ps->par;
+    const int n[3] = {p->nx, p->ny, p->nz};
+    ext[0] = ext[1] = ext[2] = 0.0;
+    for (int q = 0; q < ps->nposts; q++) {
+        const cp_post_spec *s = &ps->spec[q];
+        const long b0 = ps->first[q];
+        ext[0] -= p->k_anchor * (ps->x[b0] - s->x0);
+        ext[1] -= p->k_anchor * (ps->y[b0] - s->y0);
+        ext[2] -= p->k_anchor * (ps->z[b0] - s->d);
+        for (long b = b0; b < ps->first[q + 1]; b++) {
+            const double r[3] = {ps->x[b], ps->y[b], ps->z[b]};
+            for (int a = 0; a < 3; a++) {
+                if (p->periodic[a]) continue;
+                if (!(a == 2 && b == b0)) ext[a] += morse_force(r[a], s->a, p->wall_eps, p->wall_alpha);
+                ext[a] -= morse_force(n[a] - r[a], s->a, p->wall_eps, p->wall_alpha);
+            }
+        }
+    }
+}
