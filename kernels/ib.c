@@ -134,6 +134,9 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
 {
     const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
     for (int col = 0; col < ib->ncolours; col++) {
+        /* every thread sees the same lists, so skipping an empty colour is
+         * uniform across the team and saves its barrier (sparse beads) */
+        if (ib->ne_start[col] == ib->ne_start[col + 1]) continue;
         /* tiles of one colour have disjoint footprints: any thread may take
          * any tile; the order inside a tile is fixed */
 #pragma omp for schedule(dynamic, 1)
