@@ -105,8 +105,10 @@ interp_range(const cp_ib *ib, const cp_real *const *f, double *const *o,
 {
     const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
     const long nb = ib->nb;
+    /* beads in tile order: neighbours in space read the same cache lines */
 #pragma omp for schedule(static)
-    for (long b = 0; b < nb; b++) {
+    for (long q = 0; q < nb; q++) {
+        const long b = ib->order[q];
         const int32_t *id = ib->idx + b * SPB;
         const double *w = ib->w + b * SPB;
         double acc[3] = {0.0, 0.0, 0.0};
@@ -356,7 +358,10 @@ cp_status cp_ib_create(cp_ib **out, const cp_ib_params *p, cp_msg *msg)
 /* ---- per step ------------------------------------------------------------ */
 
 /* Stable counting sort of beads by tile and the per-colour lists of
- * non-empty tiles. Serial: O(nb + ntiles), a few percent of a spread. */
+ * non-empty tiles. Serial: O(nb + ntiles), a few percent of a spread.
+ * order[] holds the binned beads tile by tile and then the beads with a
+ * non-finite position (zero weights), so that a loop over order[] visits
+ * every bead once, in an order that keeps neighbouring beads together. */
 static void bin_beads(cp_ib *ib, long nb)
 {
     const int nt = ib->ntile_total;
@@ -365,25 +370,28 @@ static void bin_beads(cp_ib *ib, long nb)
     int bad = 0;
     for (long b = 0; b < nb; b++) {
         int t = ib->bead_tile[b];
-        if (t < 0) { bad = 1; continue; }
+        if (t < 0) { bad++; continue; }
         start[t + 1]++;
     }
     for (int t = 0; t < nt; t++) start[t + 1] += start[t];
-    /* scatter with a running cursor per tile: reuse nonempty[] as cursor */
-    int *cur = ib->nonempty;
-    memcpy(cur, start, (size_t)nt * sizeof(int));
-    for (long b = 0; b < nb; b++) {
+    /* scatter from the back: start[t+1] counts down to the begin of tile t,
+     * beads stay in increasing index order; then shift back */
+    long tail = nb;
+    for (long b = nb - 1; b >= 0; b--) {
         int t = ib->bead_tile[b];
-        if (t >= 0) ib->order[cur[t]++] = b;
+        if (t >= 0) ib->order[--start[t + 1]] = b;
+        else ib->order[--tail] = b;
     }
-    int q = 0;
-    for (int col = 0; col < ib->ncolours; col++) {
-        ib->ne_start[col] = q;
-        for (int t = 0; t < nt; t++)
-            if (ib->tile_colour[t] == col && start[t + 1] > start[t])
-                ib->nonempty[q++] = t;
-    }
-    ib->ne_start[ib->ncolours] = q;
+    for (int t = 0; t < nt; t++) start[t] = start[t + 1];
+    start[nt] = (int)(nb - bad);
+    /* non-empty tiles grouped by colour, ascending within a colour */
+    int cnt[9] = {0};
+    for (int t = 0; t < nt; t++)
+        if (start[t + 1] > start[t]) cnt[ib->tile_colour[t] + 1]++;
+    for (int c = 0; c < ib->ncolours; c++) cnt[c + 1] += cnt[c];
+    for (int c = 0; c <= ib->ncolours; c++) ib->ne_start[c] = cnt[c];
+    for (int t = 0; t < nt; t++)
+        if (start[t + 1] > start[t]) ib->nonempty[cnt[ib->tile_colour[t]]++] = t;
     ib->nb = nb;
     ib->status = bad ? CP_ERR_UNSTABLE : CP_OK;
 }
