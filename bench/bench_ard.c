@@ -22,10 +22,6 @@
 #include <omp.h>
 #endif
 
-/* Until the harness's bench_main.c (being written) defines the registry,
- * this weak no-op keeps the bench binary linking; the harness's strong
- * definition replaces it. */
-__attribute__((weak)) void cp_bench_register(cp_bench_case *c) { (void)c; }
 
 typedef struct {
     cp_ard *a;

@@ -220,9 +220,6 @@ static cp_bench_case bench_posts_phase = {
     "bead", "40x40x10:5,128x128x128:1000", setup_posts, ib_run, ib_work, ib_bytes,
     ib_teardown, NULL};
 
-/* Until bench_main.c (written separately) provides the registry, a weak
- * no-op keeps the bench binary linking; the harness's definition wins. */
-__attribute__((weak)) void cp_bench_register(cp_bench_case *c) { (void)c; }
 
 CP_BENCH_REGISTER(bench_ib_spread_interp)
 CP_BENCH_REGISTER(bench_ib_spread)

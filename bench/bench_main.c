@@ -175,10 +175,13 @@ static double baseline_gbs(size_t n, int reps, double min_time)
 
 /* ---- command line ----------------------------------------------------------- */
 
-static int parse_size(const char *s, cp_bench_size *sz)
+/* NXxNYxNZ[:ITEMS] (ITEMS: beads, species, ... for cases that use it) */
+static int parse_size(const char *s, cp_bench_size *sz, long items)
 {
-    return sscanf(s, "%dx%dx%d", &sz->nx, &sz->ny, &sz->nz) == 3 && sz->nx > 0 &&
-           sz->ny > 0 && sz->nz > 0;
+    long n = -1;
+    int k = sscanf(s, "%dx%dx%d:%ld", &sz->nx, &sz->ny, &sz->nz, &n);
+    sz->nitems = k == 4 ? n : items;
+    return k >= 3 && sz->nx > 0 && sz->ny > 0 && sz->nz > 0;
 }
 
 static int in_list(const char *list, const char *name)
@@ -262,12 +265,11 @@ int main(int argc, char **argv)
         snprintf(szbuf, sizeof szbuf, "%s", szl);
         for (char *tok = strtok(szbuf, ","); tok; tok = strtok(NULL, ",")) {
             cp_bench_size sz = {0};
-            if (!parse_size(tok, &sz)) {
-                fprintf(stderr, "bench: bad size '%s' (want NXxNYxNZ)\n", tok);
+            if (!parse_size(tok, &sz, items)) {
+                fprintf(stderr, "bench: bad size '%s' (want NXxNYxNZ[:ITEMS])\n", tok);
                 return 2;
             }
             sz.walls = !periodic;
-            sz.nitems = items;
             char thbuf[128];
             snprintf(thbuf, sizeof thbuf, "%s", threads);
             char *save = NULL;
@@ -305,7 +307,7 @@ int main(int argc, char **argv)
                        "\"bytes_per_update\":%.1f,\"gbs\":%.3f,\"baseline_gbs\":%.3f,"
                        "\"roofline_pct\":%.2f,\"ftz\":%d,\"machine\":\"%s\","
                        "\"compiler\":\"%s\",\"flags\":\"%s\"}\n",
-                       c->name, tok, items, nt, CP_REAL_NAME, c->unit, med, mn, mx, reps,
+                       c->name, tok, sz.nitems, nt, CP_REAL_NAME, c->unit, med, mn, mx, reps,
                        iters, bpw, gbs, base, pct, ftz, machine, CP_COMPILER, CP_BUILD_FLAGS);
                 fflush(stdout);
             }

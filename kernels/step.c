@@ -1,0 +1,399 @@
+/* step.c — the coupled time step; the order of operations is in step.h. */
+#include "step.h"
+
+#include <math.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+void cp_coupled_params_default(cp_coupled_params *p)
+{
+    p->k_chem = 1;
+    p->k_ib = 1;
+    p->freeze_posts = 0;
+    p->timing = 0;
+}
+
+static double wtime(void)
+{
+#ifdef _OPENMP
+    return omp_get_wtime();
+#else
+    return 0;
+#endif
+}
+
+/* Add the time since *t0 to phase k (thread 0 only) and restart the clock. */
+static void tick(cp_coupled *s, int k, double *t0)
+{
+    if (!s->timing) return;
+#ifdef _OPENMP
+    if (omp_get_thread_num() != 0) return;
+#endif
+    double t = wtime();
+    s->t_phase[k] += t - *t0;
+    *t0 = t;
+}
+
+/* The LBM's row partition (lbm.c), so each thread zeroes what it sweeps. */
+static void my_rows(size_t nrows, size_t *r0, size_t *r1)
+{
+    int t = 0, nt = 1;
+#ifdef _OPENMP
+    t = omp_get_thread_num();
+    nt = omp_get_num_threads();
+#endif
+    *r0 = nrows * (size_t)t / (size_t)nt;
+    *r1 = nrows * (size_t)(t + 1) / (size_t)nt;
+}
+
+static void barrier(void)
+{
+#ifdef _OPENMP
+    if (omp_in_parallel()) {
+#pragma omp barrier
+    }
+#endif
+}
+
+cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
+                            cp_lbm *lbm, cp_posts *posts, cp_ib *ib,
+                            cp_ard *ard, int nenz, const cp_enzyme *enz,
+                            cp_msg *msg)
+{
+    *out = NULL;
+    if (!lbm) return cp_fail(msg, CP_ERR_PARAM, "coupled step needs a lattice");
+    if (p->k_chem < 1 || p->k_ib < 1)
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "sub-cycling intervals must be >= 1 (chemistry %d, IB %d)",
+                       p->k_chem, p->k_ib);
+    if ((posts == NULL) != (ib == NULL))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "posts and the immersed boundary come together");
+    if (nenz < 0 || nenz > CP_MAX_ENZYMES)
+        return cp_fail(msg, CP_ERR_PARAM, "%d enzymes: at most %d", nenz,
+                       CP_MAX_ENZYMES);
+    if (nenz > 0 && (!ard || !posts))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "enzymes need species and posts to sit on");
+    if (ard) {
+        if (ard->nx != lbm->nx || ard->ny != lbm->ny || ard->nz != lbm->nz)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "species grid %dx%dx%d differs from the lattice %dx%dx%d",
+                           ard->nx, ard->ny, ard->nz, lbm->nx, lbm->ny, lbm->nz);
+        for (int a = 0; a < 3; a++)
+            if (ard->periodic[a] != lbm->periodic[a])
+                return cp_fail(msg, CP_ERR_PARAM,
+                               "species and lattice disagree on periodic axis %d", a);
+        if (fabs(ard->dt - p->k_chem) > 1e-12)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "chemistry time step %.6g must equal its sub-cycling "
+                           "interval %d (steps)",
+                           ard->dt, p->k_chem);
+    }
+    if (posts) {
+        if (fabs(posts->par.dt - p->k_ib) > 1e-12)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "bead time step %.6g must equal the IB sub-cycling "
+                           "interval %d (steps)",
+                           posts->par.dt, p->k_ib);
+        if (posts->par.nx != lbm->nx || posts->par.ny != lbm->ny ||
+            posts->par.nz != lbm->nz)
+            return cp_fail(msg, CP_ERR_PARAM, "posts' chamber differs from the lattice");
+    }
+    for (int e = 0; e < nenz; e++) {
+        const cp_enzyme *z = &enz[e];
+        if (z->reactant < 0 || z->reactant >= ard->nspecies)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "enzyme %d: reactant species %d does not exist (%d species)",
+                           e, z->reactant, ard->nspecies);
+        if (z->product >= ard->nspecies || z->product == z->reactant)
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "enzyme %d: product species %d is not a valid other species",
+                           e, z->product);
+        if (!(z->rate >= 0) || !isfinite(z->rate) || !(z->K_M > 0) ||
+            !isfinite(z->K_M))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "enzyme %d: rate %.6g must be >= 0 and K_M %.6g > 0", e,
+                           z->rate, z->K_M);
+        if (!ard->src[z->reactant] || (z->product >= 0 && !ard->src[z->product]))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "enzyme %d: its species need a source field "
+                           "(cp_ard_species.use_source = 1)", e);
+        /* worst case C -> 0: the rate is r_m C / K_M, a first-order decay */
+        CP_TRY(cp_ard_check_reaction(ard->name[z->reactant], z->rate, z->K_M,
+                                     ard->dt, msg));
+    }
+
+    cp_coupled *s = cp_alloc(sizeof *s);
+    if (!s) return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate the coupled step");
+    s->lbm = lbm;
+    s->posts = posts;
+    s->ib = ib;
+    s->ard = ard;
+    s->nenz = nenz;
+    for (int e = 0; e < nenz; e++) {
+        s->enz[e] = enz[e];
+        if (enz[e].product >= 0) s->has_product[enz[e].product] = 1;
+    }
+    s->k_chem = p->k_chem;
+    s->k_ib = p->k_ib;
+    s->freeze_posts = p->freeze_posts;
+    s->timing = p->timing;
+    lbm->use_force_field = 1;
+    if (posts) {
+        long nb = posts->nbeads;
+        s->cbead = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(double));
+        s->rbead = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(double));
+        s->enz_of_bead = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(int));
+        if (!s->cbead || !s->rbead || !s->enz_of_bead) {
+            cp_coupled_destroy(&s);
+            return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate bead scratch");
+        }
+        for (long b = 0; b < nb; b++) {
+            int coat = posts->spec[posts->post_of[b]].coating;
+            s->enz_of_bead[b] = -1;
+            for (int e = 0; e < nenz; e++)
+                if (enz[e].coating == coat && coat != CP_COAT_NONE) {
+                    s->enz_of_bead[b] = e;
+                    break;
+                }
+        }
+        cp_status st = cp_ib_set_positions(ib, nb, posts->x, posts->y, posts->z);
+        if (st != CP_OK) {
+            cp_coupled_destroy(&s);
+            return cp_fail(msg, st, "posts do not fit the immersed boundary "
+                                    "(capacity or non-finite position)");
+        }
+    }
+    s->status = CP_OK;
+    *out = s;
+    return CP_OK;
+}
+
+void cp_coupled_destroy(cp_coupled **sp)
+{
+    if (!sp || !*sp) return;
+    cp_coupled *s = *sp;
+    cp_free(s->cbead);
+    cp_free(s->rbead);
+    cp_free(s->enz_of_bead);
+    cp_free(s);
+    *sp = NULL;
+}
+
+/* Zero the force field (each thread its own rows). */
+static void zero_force(cp_lbm *l)
+{
+    size_t r0, r1;
+    my_rows((size_t)l->ny * l->nz, &r0, &r1);
+    size_t c0 = r0 * l->nx, n = (r1 - r0) * l->nx;
+    memset(l->fx + c0, 0, n * sizeof(cp_real));
+    memset(l->fy + c0, 0, n * sizeof(cp_real));
+    memset(l->fz + c0, 0, n * sizeof(cp_real));
+    barrier();
+}
+
+/* Zero the source fields of the species the enzymes touch. */
+static void zero_sources(cp_ard *a)
+{
+    size_t r0, r1;
+    my_rows(a->nrows, &r0, &r1);
+    size_t c0 = r0 * a->nx, n = (r1 - r0) * a->nx;
+    for (int j = 0; j < a->nspecies; j++)
+        if (a->src[j]) memset(a->src[j] + c0, 0, n * sizeof(cp_real));
+    barrier();
+}
+
+/* (The IB, posts and FTCS kernels called below end with a barrier of their
+ * own, so no extra one follows them.) */
+
+/* Step 2: Michaelis-Menten rates at coated beads, spread as sinks/sources. */
+static void enzymes(cp_coupled *s)
+{
+    cp_posts *ps = s->posts;
+    cp_ard *a = s->ard;
+    const long nb = ps->nbeads;
+    zero_sources(a);
+    for (int j = 0; j < a->nspecies; j++) {
+        int used = 0;
+        for (int e = 0; e < s->nenz; e++) used |= s->enz[e].reactant == j;
+        if (!used) continue;
+        /* concentration of species j at every bead (read-only, parallel) */
+        cp_ib_interp_scalar(s->ib, a->c[j], s->cbead); /* ends with a barrier */
+        /* rate of the beads whose enzyme consumes j (sink: negative) */
+#pragma omp for schedule(static)
+        for (long b = 0; b < nb; b++) {
+            int e = s->enz_of_bead[b];
+            double r = 0;
+            if (e >= 0 && s->enz[e].reactant == j) {
+                double c = s->cbead[b] > 0 ? s->cbead[b] : 0;
+                r = s->enz[e].rate * c / (s->enz[e].K_M + c);
+            }
+            s->rbead[b] = -r;
+        }
+        cp_ib_spread_scalar(s->ib, s->rbead, a->src[j]); /* ends with a barrier */
+        /* the same amounts appear as the product species */
+        for (int e = 0; e < s->nenz; e++) {
+            int p = s->enz[e].product;
+            if (s->enz[e].reactant != j || p < 0) continue;
+#pragma omp for schedule(static)
+            for (long b = 0; b < nb; b++)
+                s->cbead[b] = s->enz_of_bead[b] == e ? -s->rbead[b] : 0.0;
+            cp_ib_spread_scalar(s->ib, s->cbead, a->src[p]);
+        }
+    }
+}
+
+/* After the FTCS step: where the positivity limit cut a reactant's sink,
+ * take the same amount back from the product it would have made. Exact
+ * when each product comes from one reactant (the scenes here); with the
+ * reaction-step check met the limit does not fire at all. */
+static void balance_products(cp_coupled *s)
+{
+    cp_ard *a = s->ard;
+    for (int e = 0; e < s->nenz; e++) {
+        int r = s->enz[e].reactant, p = s->enz[e].product;
+        if (p < 0) continue;
+        size_t r0, r1;
+        my_rows(a->nrows, &r0, &r1);
+        for (size_t c = r0 * a->nx; c < r1 * a->nx; c++) {
+            /* src_p = requested production, src_r = applied (negative) sink */
+            double excess = (double)a->src[p][c] + (double)a->src[r][c];
+            if (excess > 0) {
+                double v = (double)a->c[p][c] - a->dt * excess;
+                a->c[p][c] = (cp_real)(v > 0 ? v : 0);
+                a->src[p][c] = (cp_real)((double)a->src[p][c] - excess);
+            }
+        }
+        barrier();
+    }
+}
+
+void cp_coupled_step(cp_coupled *s)
+{
+    cp_lbm *l = s->lbm;
+    const long n = s->step;
+    const int do_ib = s->posts && n % s->k_ib == 0;
+    const int do_chem = s->ard && n % s->k_chem == 0;
+    double t0 = s->timing ? wtime() : 0;
+
+    /* 1-2. forces and reactions at time n */
+    if (do_ib || do_chem || !s->force_valid) {
+        zero_force(l);
+        if (s->posts) {
+            if (do_ib || !s->force_valid) cp_posts_forces(s->posts);
+            cp_ib_spread_vec(s->ib, s->posts->fx, s->posts->fy, s->posts->fz,
+                             l->fx, l->fy, l->fz);
+        }
+        tick(s, CP_PHASE_IB, &t0);
+        if (s->ard) cp_ard_add_buoyancy(s->ard, l->fz);
+        tick(s, CP_PHASE_BUOY, &t0);
+        if (do_chem && s->nenz > 0) enzymes(s);
+        tick(s, CP_PHASE_ENZ, &t0);
+    }
+    /* 3. fluid */
+    cp_lbm_sweep(l, (int)(n & 1), 1);
+    tick(s, CP_PHASE_LBM, &t0);
+    /* 4. chemistry */
+    if (do_chem) {
+        cp_ard_step(s->ard, l->ux, l->uy, l->uz);
+        if (s->nenz > 0) {
+            balance_products(s);
+#pragma omp single
+            for (int j = 0; j < s->ard->nspecies; j++) {
+                double q = cp_ard_source_total(s->ard, j);
+                if (q < 0) s->consumed[j] -= q;
+                else s->produced[j] += q;
+            }
+        }
+        tick(s, CP_PHASE_FTCS, &t0);
+    }
+    /* 5. beads */
+    if (do_ib && !s->freeze_posts) {
+        cp_posts *ps = s->posts;
+        cp_ib_interp_vec(s->ib, l->ux, l->uy, l->uz, ps->ux, ps->uy, ps->uz);
+        cp_posts_advance(ps);
+        cp_status st = cp_ib_set_positions(s->ib, ps->nbeads, ps->x, ps->y, ps->z);
+        if (st != CP_OK) {
+#pragma omp single
+            if (s->status == CP_OK) {
+                s->status = st;
+                cp_fail(&s->msg, st,
+                        "step %ld: a bead position is not finite (the posts "
+                        "blew up); lower the time step",
+                        n);
+            }
+        }
+        tick(s, CP_PHASE_BEADS, &t0);
+    }
+#pragma omp single
+    {
+        s->force_valid = 1;
+        s->step = n + 1;
+        l->step = n + 1;
+    }
+}
+
+void cp_coupled_run(cp_coupled *s, long nsteps)
+{
+    const long end = s->step + nsteps;
+#pragma omp parallel
+    {
+        while (s->step < end) cp_coupled_step(s);
+    }
+}
+
+cp_status cp_coupled_check(const cp_coupled *s, double rho_min, double rho_max,
+                           cp_msg *msg)
+{
+    if (s->status != CP_OK) {
+        if (msg) *msg = s->msg;
+        return s->status;
+    }
+    const cp_lbm *l = s->lbm;
+    double umax = 0;
+    size_t cmax = 0;
+    for (size_t c = 0; c < l->ncells; c++) {
+        double r = l->rho[c];
+        double u2 = (double)l->ux[c] * l->ux[c] + (double)l->uy[c] * l->uy[c] +
+                    (double)l->uz[c] * l->uz[c];
+        if (!(r >= rho_min && r <= rho_max) || !isfinite(u2)) {
+            int x = (int)(c % (size_t)l->nx), y = (int)(c / (size_t)l->nx % (size_t)l->ny),
+                z = (int)(c / ((size_t)l->nx * l->ny));
+            return cp_fail(msg, CP_ERR_UNSTABLE,
+                           "step %ld: cell (%d, %d, %d) has density %.6g "
+                           "(bounds [%.4g, %.4g]) and |u|^2 = %.6g (lattice units)",
+                           s->step, x, y, z, r, rho_min, rho_max, u2);
+        }
+        if (u2 > umax) {
+            umax = u2;
+            cmax = c;
+        }
+    }
+    umax = sqrt(umax);
+    if (umax > CP_LBM_UMAX) {
+        int x = (int)(cmax % (size_t)l->nx), y = (int)(cmax / (size_t)l->nx % (size_t)l->ny),
+            z = (int)(cmax / ((size_t)l->nx * l->ny));
+        cp_msg m;
+        cp_lbm_check_velocity(umax, &m);
+        return cp_fail(msg, CP_ERR_UNSTABLE, "step %ld: cell (%d, %d, %d): %s",
+                       s->step, x, y, z, m.text);
+    }
+    if (s->ard) {
+        const cp_ard *a = s->ard;
+        for (int j = 0; j < a->nspecies; j++)
+            for (size_t c = 0; c < a->ncells; c++) {
+                double v = a->c[j][c];
+                if (!(v >= 0) || !isfinite(v)) {
+                    int x = (int)(c % (size_t)a->nx), y = (int)(c / (size_t)a->nx % (size_t)a->ny),
+                        z = (int)(c / ((size_t)a->nx * a->ny));
+                    return cp_fail(msg, CP_ERR_UNSTABLE,
+                                   "step %ld: species %s at cell (%d, %d, %d) is %.6g",
+                                   s->step, a->name[j], x, y, z, v);
+                }
+            }
+    }
+    return CP_OK;
+}

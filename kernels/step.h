@@ -1,0 +1,122 @@
+/* step.h — the coupled time step: fluid, posts, chemistry, buoyancy.
+ *
+ * One step n -> n+1 (lattice units, dt = 1), in this order:
+ *
+ *  1. Force field (when IB or chemistry is due this step, else the previous
+ *     field is kept): zero it; posts' bead forces at r^n (stretching, bending
+ *     with clamp, anchor, Morse bead-bead and bead-wall) spread onto it with
+ *     the delta kernel; buoyancy of C^n added.
+ *  2. Enzymes (when chemistry is due): C^n interpolated at every coated bead,
+ *     Michaelis-Menten rate S r_m C/(K_M + C) per bead, spread with the same
+ *     kernel as a sink of the reactant and, where modelled, a source of the
+ *     product.
+ *  3. LBM: one fused stream-collide with Guo forcing of that field; the
+ *     sweep writes rho^n and u^n (with the half-force correction, so u^n
+ *     already contains the IB force of step 1: this is what makes the IB
+ *     no-slip condition consistent).
+ *  4. Chemistry (when due): FTCS C^{n+k} = C^n + k dt [transport by u^n +
+ *     sources]; positivity limiting, with the product corrected so that
+ *     what is produced equals what was consumed.
+ *  5. Beads (when IB is due): u^n interpolated at r^n,
+ *     r^{n+k} = r^n + k dt u^n(r^n) (+ k dt M F with the optional mobility);
+ *     the IB stencils are rebuilt at the new positions.
+ *
+ * Everything is evaluated at time n (fully explicit), so the order of 1-2
+ * and of 4-5 does not matter; DESIGN.md lists the FTCS update before the
+ * sweep (with the velocity of the previous step); here it uses u^n from this
+ * step's sweep instead, one step less lag for the same cost.
+ *
+ * Sub-cycling (numerics: chemistry every k_chem steps, IB every k_ib steps,
+ * both 1 by default): the skipped steps reuse the previous force field; a due
+ * chemistry step advances by k_chem dt, a due IB step moves beads by
+ * k_ib dt. The parts are optional: no posts -> no IB, no species -> no FTCS
+ * and no buoyancy (nothing of them is allocated).
+ *
+ * Threading: cp_coupled_step work-shares every phase inside the caller's
+ * parallel region (all threads must call it), or runs serially outside one;
+ * cp_coupled_run opens one region for many steps. Results are bitwise
+ * identical for any thread count.
+ */
+#ifndef CP_STEP_H
+#define CP_STEP_H
+
+#include "cp_common.h"
+#include "lbm.h"
+#include "ib.h"
+#include "posts.h"
+#include "ard.h"
+
+#define CP_MAX_ENZYMES 8
+
+typedef struct {
+    int coating;    /* posts with this coating (CP_COAT_*) carry the enzyme */
+    int reactant;   /* species index consumed                              */
+    int product;    /* species index produced, or -1 (products implicit)   */
+    double rate;    /* S r_m per bead: amount per step (lattice units)     */
+    double K_M;     /* Michaelis constant (lattice concentration)          */
+} cp_enzyme;
+
+typedef struct {
+    int k_chem;       /* chemistry every k_chem steps (>= 1)               */
+    int k_ib;         /* IB and bead update every k_ib steps (>= 1)        */
+    int freeze_posts; /* 1: beads never move (forces still act)          */
+    int timing;       /* 1: accumulate per-phase wall time (see t_phase)  */
+} cp_coupled_params;
+
+/* Phases timed when params.timing is set (seconds, thread 0's clock; every
+ * phase ends with a barrier, so these are the team's times). */
+enum { CP_PHASE_IB = 0, CP_PHASE_BUOY, CP_PHASE_ENZ, CP_PHASE_LBM, CP_PHASE_FTCS,
+       CP_PHASE_BEADS, CP_NPHASES };
+
+typedef struct cp_coupled {
+    cp_lbm *lbm;      /* required                                          */
+    cp_posts *posts;  /* NULL: no posts                                    */
+    cp_ib *ib;        /* NULL iff posts is NULL                            */
+    cp_ard *ard;      /* NULL: no species                                  */
+    int nenz;
+    cp_enzyme enz[CP_MAX_ENZYMES];
+    int k_chem, k_ib, freeze_posts, timing;
+    double t_phase[CP_NPHASES];
+    long step;        /* coupled steps taken                               */
+    /* per bead scratch (posts only) */
+    double *cbead;    /* concentration interpolated at beads              */
+    double *rbead;    /* reaction rate per bead                           */
+    int *enz_of_bead; /* enzyme index per bead, -1 if none                */
+    int has_product[CP_ARD_MAX_SPECIES];
+    /* running totals of the reactions (amount, fixed order) */
+    double consumed[CP_ARD_MAX_SPECIES];
+    double produced[CP_ARD_MAX_SPECIES];
+    int force_valid;  /* the force field holds this step's forces         */
+    cp_status status; /* first run-time failure (e.g. non-finite bead)    */
+    cp_msg msg;
+} cp_coupled;
+
+void cp_coupled_params_default(cp_coupled_params *p);
+
+/* Bind the parts (not owned: the caller destroys them after the coupled
+ * object). Checks that their sizes agree, that the posts fit the IB
+ * capacity, that the enzymes name existing species, that ard->dt == k_chem
+ * and posts' dt == k_ib, and the reaction step of every enzyme.
+ * Errors: CP_ERR_PARAM, CP_ERR_UNSTABLE, CP_ERR_NOMEM with messages. */
+cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
+                            cp_lbm *lbm, cp_posts *posts, cp_ib *ib,
+                            cp_ard *ard, int nenz, const cp_enzyme *enz,
+                            cp_msg *msg);
+void cp_coupled_destroy(cp_coupled **s);
+
+/* One coupled step (see the top of this file). All threads of a region, or
+ * serially. A run-time failure (non-finite bead position) is recorded in
+ * s->status / s->msg; the caller checks it (cp_coupled_check). */
+void cp_coupled_step(cp_coupled *s);
+
+/* nsteps coupled steps inside one parallel region. */
+void cp_coupled_run(cp_coupled *s, long nsteps);
+
+/* Run-time watchdog: s->status, then non-finite values, |u| above the Mach
+ * bound, density outside [rho_min, rho_max] in the moment arrays of the last
+ * sweep, negative or non-finite concentrations. The message names step,
+ * cell (x, y, z) and value. Serial; cost: one pass over the moments. */
+cp_status cp_coupled_check(const cp_coupled *s, double rho_min, double rho_max,
+                           cp_msg *msg);
+
+#endif /* CP_STEP_H */

@@ -1,0 +1,3 @@
+cp_add_test(NAME test_step_mm SOURCES test_step_mm.c scene.c LABELS validation)
+cp_add_test(NAME test_step_flow SOURCES test_step_flow.c scene.c LABELS validation)
+cp_add_test(NAME test_step_threads SOURCES test_step_threads.c scene.c LABELS unit)

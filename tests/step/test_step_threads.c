@@ -1,0 +1,58 @@
+/* The whole coupled step is bitwise identical for 1 and 2 threads: two posts
+ * (CAT and passive), two species (fuel and an explicit product), buoyancy
+ * of both, 300 steps; populations, moments, concentrations and beads. */
+#include "scene.h"
+#include "cp_test.h"
+
+#include <omp.h>
+#include <math.h>
+#include <string.h>
+
+static void build(scene *sc)
+{
+    scene_spec p;
+    scene_spec_default(&p);
+    scene_add_post(&p, 20.0, 20.0, CP_COAT_CAT);
+    scene_add_post(&p, 33.0, 31.0, CP_COAT_NONE);
+    p.nspecies = 2;
+    p.sp[0] = (cp_ard_species){.name = "fuel", .D = 0.02, .g_beta = 2e-3, .c0 = 1.0, .use_source = 1};
+    p.sp[1] = (cp_ard_species){.name = "product", .D = 0.03, .g_beta = -1e-3, .c0 = 0.0, .use_source = 1};
+    p.nenz = 1;
+    p.enz[0] = (cp_enzyme){.coating = CP_COAT_CAT, .reactant = 0, .product = 1, .rate = 0.05, .K_M = 0.5};
+    scene_build(sc, &p);
+}
+
+int main(void)
+{
+    scene a, b;
+    build(&a);
+    build(&b);
+    omp_set_num_threads(1);
+    cp_coupled_run(a.s, 300);
+    omp_set_num_threads(2);
+    cp_coupled_run(b.s, 300);
+    const cp_lbm *la = a.lbm, *lb = b.lbm;
+    size_t n = la->ncells;
+    int pops = memcmp(la->fbuf, lb->fbuf, CP_Q * la->stride * sizeof(cp_real)) == 0;
+    int mom = memcmp(la->ux, lb->ux, n * sizeof(cp_real)) == 0 &&
+              memcmp(la->uz, lb->uz, n * sizeof(cp_real)) == 0 &&
+              memcmp(la->rho, lb->rho, n * sizeof(cp_real)) == 0;
+    int chem = 1;
+    for (int j = 0; j < 2; j++) chem &= memcmp(a.ard->c[j], b.ard->c[j], n * sizeof(cp_real)) == 0;
+    long nb = a.posts->nbeads;
+    int beads = memcmp(a.posts->x, b.posts->x, nb * sizeof(double)) == 0 &&
+                memcmp(a.posts->y, b.posts->y, nb * sizeof(double)) == 0 &&
+                memcmp(a.posts->z, b.posts->z, nb * sizeof(double)) == 0;
+    cp_check(pops, "populations bitwise equal (1 vs 2 threads, 300 coupled steps)");
+    cp_check(mom, "moments bitwise equal");
+    cp_check(chem, "both species bitwise equal");
+    cp_check(beads, "bead positions bitwise equal");
+    cp_check(a.s->consumed[0] == b.s->consumed[0], "consumed totals equal (%.17g)", a.s->consumed[0]);
+    /* the comparison means something only if the passive post moved */
+    long tip = nb - 1;
+    double moved = hypot(a.posts->x[tip] - 33.0, a.posts->y[tip] - 31.0);
+    cp_check(moved > 1e-9, "the passive post's tip moved (%.3e cells)", moved);
+    scene_destroy(&a);
+    scene_destroy(&b);
+    return cp_test_finish();
+}
