@@ -622,7 +622,7 @@ static cp_status build_enzymes(builder *b)
     if (!s->enzymes) return cp_fail(b->msg, CP_ERR_NOMEM, "out of memory");
     for (int sec = 0; sec < ini->n_sections; sec++) {
         if (strcmp(ini->sections[sec].type, "enzyme") != 0) continue;
-        cp_enzyme *ez = &s->enzymes[s->n_enzymes++];
+        cp_scenario_enzyme *ez = &s->enzymes[s->n_enzymes++];
         snprintf(ez->name, sizeof ez->name, "%s", ini->sections[sec].name);
         cp_ini_entry *e = entry(b, sec, "reactant");
         if (!e) return missing(b, sec, "reactant", "H2O2");
@@ -917,10 +917,10 @@ static cp_status build_run(builder *b)
         return entry_fail(b, entry(b, sec, "velocity_scale"), CP_ERR_PARAM, "must be > 0");
 
     sec = only_section(b->ini, "numerics");
-    static const char *const ker[] = {"peskin4", "peskin3", "peskin2"};
+    static const char *const ker[] = {"peskin4", "roma3", "linear2"}; /* cp_ib_kernel order */
     int k;
     CP_TRY(get_choice(b, sec, "ib_kernel", ker, 3, 0, &k));
-    s->ib_kernel = (cp_ib_kernel_kind)k;
+    s->ib_kernel = (cp_ib_kernel)k;
     CP_TRY(get_int(b, sec, "chemistry_every", 1, 1000000, 1, &s->chemistry_every));
 
     sec = only_section(b->ini, "body_force");

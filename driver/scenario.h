@@ -69,7 +69,7 @@
  *   velocity_scale  expected flow speed, used only for the derived Ma, Re,
  *              Pe (no default: those numbers are omitted without it)
  * [numerics]
- *   ib_kernel  peskin4 | peskin3 | peskin2                      peskin4
+ *   ib_kernel  peskin4 | roma3 | linear2 (IB delta kernel)      peskin4
  *   chemistry_every  IB, chemistry and buoyancy every k steps   1
  *
  * Errors name "file:line:", the key, and the nearest valid key or the limit.
@@ -81,13 +81,13 @@
 
 #include "cp_common.h"
 #include "lbm.h"
+#include "ib.h"
 #include "units.h"
 #include "scenario_ini.h"
 
 #define CP_NAME_MAX 48
 
 typedef enum { CP_INITIAL_UNIFORM = 0, CP_INITIAL_GAUSSIAN = 1 } cp_initial;
-typedef enum { CP_IB_PESKIN4 = 0, CP_IB_PESKIN3 = 1, CP_IB_PESKIN2 = 2 } cp_ib_kernel_kind;
 
 typedef struct {
     char name[CP_NAME_MAX];
@@ -106,7 +106,7 @@ typedef struct {
     int product;      /* index into species, -1 = none */
     double r_m;       /* S r_m per bead, mol/s         */
     double K_M;       /* mol/m^3                       */
-} cp_enzyme;
+} cp_scenario_enzyme;
 
 typedef struct {
     char name[CP_NAME_MAX]; /* "passive", or "grid.2.3" for array members */
@@ -136,7 +136,7 @@ typedef struct {
     /* chemistry and posts; counts of 0 mean "not in this scene" */
     int n_species, n_enzymes, n_posts;
     cp_species *species;
-    cp_enzyme *enzymes;
+    cp_scenario_enzyme *enzymes;
     cp_post *posts;
     /* [body_force] */
     double force_density[3]; /* N/m^3 */
@@ -150,7 +150,7 @@ typedef struct {
     double transient;      /* s */
     double velocity_scale; /* m/s; 0 = not given */
     /* [numerics] */
-    cp_ib_kernel_kind ib_kernel;
+    cp_ib_kernel ib_kernel;   /* kernels/ib.h: peskin4, roma3, linear2 */
     int chemistry_every;
     /* units */
     cp_lattice_units lu;

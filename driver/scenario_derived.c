@@ -109,7 +109,7 @@ cp_status cp_scenario_derive(const cp_scenario *s, cp_derived_list *list, cp_msg
     }
 
     for (int k = 0; k < s->n_enzymes; k++) {
-        const cp_enzyme *ez = &s->enzymes[k];
+        const cp_scenario_enzyme *ez = &s->enzymes[k];
         const cp_species *sp = &s->species[ez->reactant];
         double rl = cp_units_to_lattice(u, CP_Q_RATE, ez->r_m);
         int beads = 0;
