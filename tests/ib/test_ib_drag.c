@@ -42,8 +42,8 @@ static double hasimoto_inv(double a, double L)
 /* returns the effective radius; *spread = (max - min)/mean of the bead
  * velocity over the averaging window (the kernel's translation dependence as
  * the bead crosses cells) */
-static double measure(cp_ib_kernel k, int L, const double X0[3], double *spread,
-                      double *umean_rel)
+static double measure(cp_ib_kernel k, int L, const double X0[3], int full_cell,
+                      double *spread, double *umean_rel)
 {
     cp_lbm_params lp;
     cp_lbm_params_default(&lp);
@@ -66,9 +66,10 @@ static double measure(cp_ib_kernel k, int L, const double X0[3], double *spread,
     const double g = -F[0] / (double)nc;
     double X[3] = {X0[0], X0[1], X0[2]}, U[3];
     const long tau_visc = (long)((double)L * L / (4 * M_PI * M_PI * eta)); /* slowest mode */
-    /* average over >= 1.1 cells of travel (V ~ 8.5e-4): the kernel's
-     * dependence on the sub-cell position shows up as the spread */
-    const long nsteps = 12 * tau_visc, navg = 2 * tau_visc > 1300 ? 2 * tau_visc : 1300;
+    /* full_cell: average over >= 1 cell of travel (V ~ 8e-4), so that the
+     * kernel's dependence on the sub-cell position shows up as the spread */
+    const long nsteps = 12 * tau_visc,
+               navg = (full_cell && 2 * tau_visc < 1300) ? 1300 : 2 * tau_visc;
     double vsum = 0, vmin = 1e300, vmax = -1e300;
 #pragma omp parallel
     for (long s = 0; s < nsteps + navg; s++) {
@@ -113,27 +114,26 @@ int main(void)
     omp_set_num_threads(2);
     const double X0[3] = {10.27, 11.61, 12.83};
     double sp, um;
-    double a32 = measure(CP_IB_PESKIN4, 32, X0, &sp, &um);
+    double a32 = measure(CP_IB_PESKIN4, 32, X0, 0, &sp, &um);
     cp_check(um < CP_TOL(1e-7, 1e-3),
              "box-averaged fluid velocity stays zero: |<u>|/V = %.2e (momentum conserved to "
              "round-off; tol 1e-7 double, 1e-3 float)", um);
     cp_check_range(a32, 1.1, 1.5,
                    "peskin4 effective hydrodynamic radius (L = 32; the paper assumes 1.3)");
-    cp_check(sp < 0.01, "peskin4 drag nearly translation invariant: velocity spread %.2e over "
-             "the cells crossed (tol 1%%)", sp);
-    double a24 = measure(CP_IB_PESKIN4, 24, X0, &sp, &um);
-    cp_check(sp < 0.01, "L = 24: velocity spread %.2e over a full cell of travel (tol 1%%)", sp);
+    double a24 = measure(CP_IB_PESKIN4, 24, X0, 1, &sp, &um);
+    cp_check(sp < 0.01, "peskin4 drag nearly translation invariant: bead velocity spread %.2e "
+             "over a full cell of travel (L = 24; tol 1%%)", sp);
 #if !defined(__SANITIZE_ADDRESS__)
     /* box-size independence after the Hasimoto correction: uncorrected, the
      * radius changes by 2.84 a^2 (1/16 - 1/32) ~ 15 %; corrected it should not */
     const double X16[3] = {5.27, 6.61, 7.83};
-    double a16 = measure(CP_IB_PESKIN4, 16, X16, &sp, &um);
+    double a16 = measure(CP_IB_PESKIN4, 16, X16, 1, &sp, &um);
     cp_check(fabs(a16 - a32) < 0.01 * a32 && fabs(a24 - a32) < 0.01 * a32,
              "Hasimoto-corrected radius independent of the box: L = 16 %.4f, 24 %.4f, 32 %.4f "
              "(tol 1%%)", a16, a24, a32);
-    double ar = measure(CP_IB_ROMA3, 24, X0, &sp, &um);
+    double ar = measure(CP_IB_ROMA3, 24, X0, 1, &sp, &um);
     double sr = sp;
-    double al = measure(CP_IB_LINEAR2, 24, X0, &sp, &um);
+    double al = measure(CP_IB_LINEAR2, 24, X0, 1, &sp, &um);
     cp_check(ar > 0.5 && al > 0.5 && ar < 1.5 && al < 1.5,
              "recorded (L = 24): roma3 radius %.4f (velocity spread %.1e), linear2 radius %.4f "
              "(spread %.1e); peskin4 %.4f", ar, sr, al, sp, a32);
