@@ -52,6 +52,7 @@ struct cp_ib {
     int32_t *idx;      /* cap * SPB cell indices per axis                     */
     double *w;         /* cap * SPB weights                                   */
     cp_status status;  /* of the last set_positions (shared by the team)     */
+    long serial_below; /* spread by one thread below this many beads         */
     cp_ib_ops ops;
 };
 
@@ -129,12 +130,51 @@ interp_range(const cp_ib *ib, const cp_real *const *f, double *const *o,
     }
 }
 
-/* spread ncomp bead values, tile by tile, colour by colour */
+/* spread the beads of one tile, in increasing bead index */
+static inline __attribute__((always_inline)) void
+spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f,
+            const int ncomp, const int S)
+{
+    const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
+    for (int q = ib->tile_start[tile]; q < ib->tile_start[tile + 1]; q++) {
+        const long b = ib->order[q];
+        const int32_t *id = ib->idx + b * SPB;
+        const double *w = ib->w + b * SPB;
+        double vb[3];
+        for (int m = 0; m < ncomp; m++) vb[m] = v[m][b];
+        for (int k = 0; k < S; k++) {
+            const size_t cz = (size_t)id[2 * W4 + k] * nxy;
+            for (int j = 0; j < S; j++) {
+                const size_t cyz = cz + (size_t)id[W4 + j] * nx;
+                const double wyz = w[2 * W4 + k] * w[W4 + j];
+                for (int m = 0; m < ncomp; m++) {
+                    cp_real *restrict fm = f[m];
+                    const double s = wyz * vb[m];
+                    for (int i = 0; i < S; i++) {
+                        const size_t c = cyz + (size_t)id[i];
+                        fm[c] = (cp_real)(fm[c] + w[i] * s);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/* spread ncomp bead values, tile by tile, colour by colour. Below
+ * serial_below beads one thread does it all (one barrier instead of one
+ * per colour): the additions into every cell come in the same order
+ * (colours in order, then beads in index order), so the result is the same
+ * bit for bit. */
 static inline __attribute__((always_inline)) void
 spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
              const int ncomp, const int S)
 {
-    const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
+    if (ib->nb < ib->serial_below) {
+#pragma omp single
+        for (int t = 0; t < ib->ne_start[ib->ncolours]; t++)
+            spread_tile(ib, ib->nonempty[t], v, f, ncomp, S);
+        return;
+    }
     for (int col = 0; col < ib->ncolours; col++) {
         /* every thread sees the same lists, so skipping an empty colour is
          * uniform across the team and saves its barrier (sparse beads) */
@@ -142,31 +182,8 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
         /* tiles of one colour have disjoint footprints: any thread may take
          * any tile; the order inside a tile is fixed */
 #pragma omp for schedule(dynamic, 1)
-        for (int t = ib->ne_start[col]; t < ib->ne_start[col + 1]; t++) {
-            const int tile = ib->nonempty[t];
-            for (int q = ib->tile_start[tile]; q < ib->tile_start[tile + 1]; q++) {
-                const long b = ib->order[q];
-                const int32_t *id = ib->idx + b * SPB;
-                const double *w = ib->w + b * SPB;
-                double vb[3];
-                for (int m = 0; m < ncomp; m++) vb[m] = v[m][b];
-                for (int k = 0; k < S; k++) {
-                    const size_t cz = (size_t)id[2 * W4 + k] * nxy;
-                    for (int j = 0; j < S; j++) {
-                        const size_t cyz = cz + (size_t)id[W4 + j] * nx;
-                        const double wyz = w[2 * W4 + k] * w[W4 + j];
-                        for (int m = 0; m < ncomp; m++) {
-                            cp_real *restrict fm = f[m];
-                            const double s = wyz * vb[m];
-                            for (int i = 0; i < S; i++) {
-                                const size_t c = cyz + (size_t)id[i];
-                                fm[c] = (cp_real)(fm[c] + w[i] * s);
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        for (int t = ib->ne_start[col]; t < ib->ne_start[col + 1]; t++)
+            spread_tile(ib, ib->nonempty[t], v, f, ncomp, S);
     }
 }
 
@@ -251,6 +268,7 @@ void cp_ib_params_default(cp_ib_params *p)
     p->kernel = CP_IB_PESKIN4;
     p->max_beads = 1;
     p->tile = 0;
+    p->serial_below = -1;
 }
 
 void cp_ib_destroy(cp_ib **ibp)
@@ -303,6 +321,7 @@ cp_status cp_ib_create(cp_ib **out, const cp_ib_params *p, cp_msg *msg)
     ib->width = S;
     ib->ops = cp_ib_ops_table[p->kernel];
     ib->cap = p->max_beads;
+    ib->serial_below = p->serial_below >= 0 ? p->serial_below : 256;
     int ok = 1;
     for (int a = 0; a < 3; a++) {
         ib->n[a] = n[a];

@@ -281,6 +281,41 @@ static void test_errors(void)
     cp_check(ib == NULL, "destroy nulls the pointer");
 }
 
+/* the one-thread path for few beads gives the tiled result bit for bit */
+static void test_serial_path(void)
+{
+    const int n[3] = {40, 40, 10}, per[3] = {0, 0, 0};
+    const long nb = 200;
+    beads b = make_beads(nb, n, per, 2.0, 77);
+    size_t nc = (size_t)n[0] * n[1] * n[2];
+    cp_real *f[2][3];
+    for (int v = 0; v < 2; v++) {
+        cp_ib_params p;
+        cp_ib_params_default(&p);
+        p.nx = n[0]; p.ny = n[1]; p.nz = n[2];
+        p.periodic[0] = p.periodic[1] = p.periodic[2] = 0;
+        p.max_beads = nb;
+        p.serial_below = v == 0 ? 1000 : 0;
+        cp_ib *ib;
+        cp_msg m;
+        cp_ib_create(&ib, &p, &m);
+        for (int a = 0; a < 3; a++) f[v][a] = calloc(nc, sizeof(cp_real));
+        omp_set_num_threads(2);
+#pragma omp parallel
+        {
+            cp_ib_set_positions(ib, nb, b.x, b.y, b.z);
+            cp_ib_spread_vec(ib, b.F[0], b.F[1], b.F[2], f[v][0], f[v][1], f[v][2]);
+        }
+        cp_ib_destroy(&ib);
+    }
+    int same = 1;
+    for (int a = 0; a < 3; a++) same = same && memcmp(f[0][a], f[1][a], nc * sizeof(cp_real)) == 0;
+    cp_check(same, "200 beads: one-thread spread path bitwise equal to the tiled parallel path");
+    for (int v = 0; v < 2; v++)
+        for (int a = 0; a < 3; a++) free(f[v][a]);
+    free_beads(&b);
+}
+
 int main(void)
 {
     test_moments();
@@ -297,5 +332,6 @@ int main(void)
     const int n4[3] = {13, 12, 30}, p4[3] = {1, 1, 0};
     test_bitwise(n4, p4, 3000);
     test_errors();
+    test_serial_path();
     return cp_test_finish();
 }
