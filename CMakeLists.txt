@@ -73,6 +73,12 @@ target_link_libraries(cpkernels PUBLIC OpenMP::OpenMP_C m)
 # short copies cost more than the collision (measured: 17 % of a sweep).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/kernels/lbm.c PROPERTIES
   COMPILE_OPTIONS "-fno-tree-loop-distribute-patterns")
+# The FTCS sweep computes a face flux once and reuses it, or (threads beyond
+# its scratch) computes it on both sides; the two must agree bitwise, which
+# FMA contraction breaks (a*b+c fused on one side, not the other). The sweep
+# is memory-bound, so contraction buys nothing there.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/kernels/ard.c PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off")
 
 # ---- benchmark harness -------------------------------------------------------
 file(GLOB CP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.c)
