@@ -253,8 +253,8 @@ static inline size_t odd_write_index(const cp_lbm *l, int x, int y, int z,
         uza[c] = vz;                                                           \
     }
 
-/* Row buffer: cells are collided in chunks of CP_LBM_CHUNK consecutive x,
- * gathered into a small SoA buffer with a compile-time stride. The collision
+/* Row buffer (odd step): cells are collided in chunks of CP_LBM_CHUNK
+ * consecutive x, gathered into a small SoA buffer with a compile-time stride. The collision
  * loop then addresses one base pointer with constant offsets (19 separate
  * runtime offsets would not fit the registers, and their spills cost more
  * than the two extra L1 copies), and the odd step's irregular addressing
@@ -292,27 +292,37 @@ collide_chunk(const cp_lbm *l, cp_real *restrict buf, size_t c0, int n,
 }
 
 /* Even step over cells [c0, c1): purely local, read f[i][c], write
- * f[opp i][c]. co = 0 leaves out the collision (stream-only benchmark). */
+ * f[opp i][c]; co = 0 leaves out the collision (stream-only benchmark).
+ * Direct, without the row buffer: its 38 streams are contiguous over the
+ * whole range, and the buffer's extra copies cost more than the register
+ * spills of 38 offsets (measured: 132 vs 108 MFLUP/s, 1 thread, paper box,
+ * perf/RESULTS.md). */
 static inline __attribute__((always_inline)) void
 sweep_even_range(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm,
                  const int co)
 {
-    cp_real *const fb = l->fbuf;
+    cp_real *restrict fb = l->fbuf;
     const size_t S = l->stride;
-    cp_real buf[CP_Q * CP_LBM_CHUNK] __attribute__((aligned(CP_ALIGN)));
-    for (size_t a = c0; a < c1; a += CP_LBM_CHUNK) {
-        const int n = (int)(c1 - a < CP_LBM_CHUNK ? c1 - a : CP_LBM_CHUNK);
-        for (int i = 0; i < CP_Q; i++) {
-            const cp_real *restrict src = fb + (size_t)i * S + a;
-            cp_real *restrict dst = buf + i * CP_LBM_CHUNK;
-            for (int k = 0; k < n; k++) dst[k] = src[k];
-        }
-        if (co) collide_chunk(l, buf, a, n, ff, sm);
-        for (int i = 0; i < CP_Q; i++) {
-            const cp_real *restrict src = buf + i * CP_LBM_CHUNK;
-            cp_real *restrict dst = fb + (size_t)cp_d3q19_opp[i] * S + a;
-            for (int k = 0; k < n; k++) dst[k] = src[k];
-        }
+    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
+    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
+               bfz = (cp_r)l->body_force[2];
+    const cp_real *restrict fxa = l->fx, *restrict fya = l->fy, *restrict fza = l->fz;
+    cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux, *restrict uya = l->uy,
+                      *restrict uza = l->uz;
+#pragma GCC ivdep
+    for (size_t c = c0; c < c1; c++) {
+        cp_r g[CP_Q];
+#define CP_X_LD(i, o, cx, cy, cz, w) g[i] = fb[(size_t)(i) * S + c];
+        CP_D3Q19_LIST(CP_X_LD)
+#undef CP_X_LD
+        CP_LOAD_FORCE(c)
+        cp_r rho, vx, vy, vz;
+        if (co) cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
+        else rho = vx = vy = vz = 0;
+#define CP_X_ST(i, o, cx, cy, cz, w) fb[(size_t)(o) * S + c] = g[i];
+        CP_D3Q19_LIST(CP_X_ST)
+#undef CP_X_ST
+        CP_STORE_MOM(c)
     }
 }
 
@@ -385,128 +395,16 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
 }
 
 
-#if defined(CP_LBM_EXPERIMENT)
-static inline __attribute__((always_inline)) void
-collide_one(const cp_lbm *l, cp_r g[CP_Q], size_t c, const int ff, const int sm)
-{
-    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
-    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
-               bfz = (cp_r)l->body_force[2];
-    const cp_real *fxa = l->fx, *fya = l->fy, *fza = l->fz;
-    cp_real *rhoa = l->rho, *uxa = l->ux, *uya = l->uy, *uza = l->uz;
-    CP_LOAD_FORCE(c)
-    cp_r rho, vx, vy, vz;
-    cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
-    CP_STORE_MOM(c)
-}
-
-static inline __attribute__((always_inline)) void
-even_direct(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm)
-{
-    cp_real *restrict fb = l->fbuf;
-    const size_t S = l->stride;
-    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
-    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
-               bfz = (cp_r)l->body_force[2];
-    const cp_real *restrict fxa = l->fx, *restrict fya = l->fy, *restrict fza = l->fz;
-    cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux, *restrict uya = l->uy,
-                      *restrict uza = l->uz;
-#pragma GCC ivdep
-    for (size_t c = c0; c < c1; c++) {
-        cp_r g[CP_Q];
-#define CP_X_LD(i, o, cx, cy, cz, w) g[i] = fb[(size_t)(i) * S + c];
-        CP_D3Q19_LIST(CP_X_LD)
-#undef CP_X_LD
-        CP_LOAD_FORCE(c)
-        cp_r rho, vx, vy, vz;
-        cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
-#define CP_X_ST(i, o, cx, cy, cz, w) fb[(size_t)(o) * S + c] = g[i];
-        CP_D3Q19_LIST(CP_X_ST)
-#undef CP_X_ST
-        CP_STORE_MOM(c)
-    }
-}
-
-static inline __attribute__((always_inline)) void
-odd_direct(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm)
-{
-    cp_real *restrict fb = l->fbuf;
-    const size_t S = l->stride;
-    const int nx = l->nx, ny = l->ny, nz = l->nz;
-    const cp_r wp = (cp_r)l->omega_plus, wm = (cp_r)l->omega_minus;
-    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
-               bfz = (cp_r)l->body_force[2];
-    const cp_real *restrict fxa = l->fx, *restrict fya = l->fy, *restrict fza = l->fz;
-    cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux, *restrict uya = l->uy,
-                      *restrict uza = l->uz;
-    for (size_t r = r0; r < r1; r++) {
-        const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
-        const size_t row = r * (size_t)nx;
-        ptrdiff_t rd[CP_Q], wr[CP_Q];
-        for (int i = 0; i < CP_Q; i++) {
-            const int cx = cp_d3q19_cx[i], o = cp_d3q19_opp[i];
-            int sy = wrap(y - cp_d3q19_cy[i], ny, l->periodic[1]);
-            int sz = wrap(z - cp_d3q19_cz[i], nz, l->periodic[2]);
-            rd[i] = (sy < 0 || sz < 0) ? (ptrdiff_t)((size_t)i * S + row)
-                    : (ptrdiff_t)((size_t)o * S + (size_t)nx * ((size_t)sy + (size_t)ny * sz)) - cx;
-            int dy = wrap(y + cp_d3q19_cy[i], ny, l->periodic[1]);
-            int dz = wrap(z + cp_d3q19_cz[i], nz, l->periodic[2]);
-            wr[i] = (dy < 0 || dz < 0) ? (ptrdiff_t)((size_t)o * S + row)
-                    : (ptrdiff_t)((size_t)i * S + (size_t)nx * ((size_t)dy + (size_t)ny * dz)) + cx;
-        }
-        for (int e = 0; e < 2 && e < nx; e++) {
-            const int x = e ? nx - 1 : 0;
-            cp_r g[CP_Q];
-            for (int i = 0; i < CP_Q; i++) {
-                const int cx = cp_d3q19_cx[i];
-                int bad = (x - cx < 0) || (x - cx >= nx);
-                g[i] = fb[bad ? (ptrdiff_t)odd_read_index(l, x, y, z, i) : rd[i] + x];
-            }
-            collide_one(l, g, row + (size_t)x, ff, sm);
-            for (int i = 0; i < CP_Q; i++) {
-                const int cx = cp_d3q19_cx[i];
-                int bad = (x + cx < 0) || (x + cx >= nx);
-                fb[bad ? (ptrdiff_t)odd_write_index(l, x, y, z, i) : wr[i] + x] = g[i];
-            }
-        }
-#pragma GCC ivdep
-        for (int x = 1; x < nx - 1; x++) {
-            cp_r g[CP_Q];
-#define CP_X_LD(i, o, cx, cy, cz, w) g[i] = fb[rd[i] + x];
-            CP_D3Q19_LIST(CP_X_LD)
-#undef CP_X_LD
-            const size_t c = row + (size_t)x;
-            CP_LOAD_FORCE(c)
-            cp_r rho, vx, vy, vz;
-            cp_collide_cell(g, wp, wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
-#define CP_X_ST(i, o, cx, cy, cz, w) fb[wr[i] + x] = g[i];
-            CP_D3Q19_LIST(CP_X_ST)
-#undef CP_X_ST
-            CP_STORE_MOM(c)
-        }
-    }
-}
-#endif
 
 /* Specialised instances: force field or constant force, moments or not. */
-#if defined(CP_LBM_EXPERIMENT) && (CP_LBM_EXPERIMENT & 1)
-#define CP_EVEN_IMPL(l, a, b, FF, SM) even_direct(l, a, b, FF, SM)
-#else
-#define CP_EVEN_IMPL(l, a, b, FF, SM) sweep_even_range(l, a, b, FF, SM, 1)
-#endif
-#if defined(CP_LBM_EXPERIMENT) && (CP_LBM_EXPERIMENT & 2)
-#define CP_ODD_IMPL(l, a, b, FF, SM) odd_direct(l, a, b, FF, SM)
-#else
-#define CP_ODD_IMPL(l, a, b, FF, SM) sweep_odd_rows(l, a, b, FF, SM, 1)
-#endif
 #define CP_SWEEP_INSTANCES(FF, SM)                                             \
     static void sweep_even_##FF##SM(cp_lbm *l, size_t c0, size_t c1)           \
     {                                                                          \
-        CP_EVEN_IMPL(l, c0, c1, FF, SM);                                       \
+        sweep_even_range(l, c0, c1, FF, SM, 1);                                       \
     }                                                                          \
     static void sweep_odd_##FF##SM(cp_lbm *l, size_t r0, size_t r1)            \
     {                                                                          \
-        CP_ODD_IMPL(l, r0, r1, FF, SM);                                        \
+        sweep_odd_rows(l, r0, r1, FF, SM, 1);                                        \
     }
 CP_SWEEP_INSTANCES(0, 0)
 CP_SWEEP_INSTANCES(0, 1)
