@@ -12,3 +12,10 @@ target_compile_definitions(cpdriver PRIVATE ${HDF5_C_DEFINITIONS}
 target_link_libraries(cpdriver PUBLIC cpkernels ${INIH_LIBRARY} ${FFTW_LIBRARY} ${HDF5_LIBRARIES} m)
 # where the tests find the shipped scenarios
 set(CP_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "")
+
+# the program: build/<x>/chemopost
+add_executable(chemopost main.c)
+target_link_libraries(chemopost PRIVATE cpdriver)
+target_compile_definitions(chemopost PRIVATE CP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  CP_VERSION_STRING="${PROJECT_VERSION}")
+set_target_properties(chemopost PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -748,3 +748,224 @@ cp_status cp_output_close(cp_output **op, cp_msg *msg)
     *op = NULL;
     return s;
 }
+
+/* ---- attributes after creation ---------------------------------------------- */
+/* Open the group at path ("/" or "analysis/passive"), creating missing levels. */
+static hid_t open_group_path(hid_t file, const char *path)
+{
+    hid_t g = H5Gopen2(file, "/", H5P_DEFAULT);
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", path ? path : "/");
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, "/", &save); g >= 0 && tok; tok = strtok_r(NULL, "/", &save)) {
+        hid_t n = H5Lexists(g, tok, H5P_DEFAULT) > 0
+                      ? H5Gopen2(g, tok, H5P_DEFAULT)
+                      : H5Gcreate2(g, tok, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        H5Gclose(g);
+        g = n;
+    }
+    return g;
+}
+
+static cp_status set_attr(cp_output *o, const char *group, const char *name, const char *s,
+                          double v, cp_msg *msg)
+{
+    if (!o || !name || !name[0]) return cp_fail(msg, CP_ERR_PARAM, "output: attribute without a name");
+    hid_t g = open_group_path(o->file, group);
+    CP_H5(g, "opening a group for attributes");
+    herr_t e = 0;
+    if (H5Aexists(g, name) > 0) e = H5Adelete(g, name);
+    if (e >= 0) e = s ? attr_str(g, name, s) : attr_f64(g, name, v);
+    H5Gclose(g);
+    CP_H5(e, "writing an attribute");
+    return CP_OK;
+}
+
+cp_status cp_output_attr_str(cp_output *o, const char *group, const char *name,
+                             const char *value, cp_msg *msg)
+{
+    return set_attr(o, group, name, value ? value : "", 0.0, msg);
+}
+
+cp_status cp_output_attr_f64(cp_output *o, const char *group, const char *name, double value,
+                             cp_msg *msg)
+{
+    return set_attr(o, group, name, NULL, value, msg);
+}
+
+/* ---- reopen for a restart ---------------------------------------------------- */
+typedef struct {
+    cp_output_field f[16];
+    char names[16][64];
+    int n;
+    hid_t g;
+} snap_scan;
+
+static herr_t scan_field(hid_t g, const char *name, const H5L_info_t *info, void *data)
+{
+    snap_scan *sc = data;
+    if (strcmp(name, "bead_position") == 0 || sc->n >= 16) return 0;
+    hid_t d = H5Dopen2(g, name, H5P_DEFAULT);
+    if (d < 0) return 0;
+    hid_t sp = H5Dget_space(d), t = H5Dget_type(d);
+    int rank = H5Sget_simple_extent_ndims(sp);
+    size_t es = H5Tget_size(t);
+    H5Tclose(t);
+    H5Sclose(sp);
+    H5Dclose(d);
+    cp_output_field *f = &sc->f[sc->n];
+    snprintf(sc->names[sc->n], sizeof sc->names[0], "%s", name);
+    f->name = sc->names[sc->n];
+    f->ncomp = rank == 4 ? 3 : 1;
+    f->dtype = es == 4 ? CP_OUT_F32 : CP_OUT_F64;
+    sc->n++;
+    return 0;
+}
+
+cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_info *in,
+                           const cp_output_column *cols, int ncols, long rows, long frames,
+                           long snapshots, cp_msg *msg)
+{
+    *out = NULL;
+    if (!in || !cols || ncols < 1 || rows < 0 || frames < 0 || snapshots < 0)
+        return cp_fail(msg, CP_ERR_PARAM, "output: bad arguments to reopen '%s'", path);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    cp_output *o = calloc(1, sizeof *o);
+    if (!o) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+    o->file = o->pos_value = o->pos_step = o->pos_time = -1;
+    snprintf(o->path, sizeof o->path, "%s", path);
+    xmf_path(path, o->xmf, sizeof o->xmf);
+    const char *base = strrchr(path, '/');
+    snprintf(o->h5name, sizeof o->h5name, "%s", base ? base + 1 : path);
+    memcpy(o->n, in->n, sizeof o->n);
+    memcpy(o->origin, in->origin, sizeof o->origin);
+    o->dx = in->dx;
+    o->n_posts = in->n_posts;
+    cp_status s = CP_OK;
+    if (o->n_posts > 0) {
+        o->beads = malloc((size_t)o->n_posts * sizeof *o->beads);
+        o->post_names = calloc((size_t)o->n_posts, sizeof *o->post_names);
+        if (!o->beads || !o->post_names) {
+            cp_output_close(&o, NULL);
+            return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+        }
+        for (int p = 0; p < o->n_posts; p++) {
+            o->beads[p] = in->beads[p];
+            o->n_beads += in->beads[p];
+            if (in->post_names && in->post_names[p])
+                snprintf(o->post_names[p], CP_NAME_MAX, "%s", in->post_names[p]);
+            else snprintf(o->post_names[p], CP_NAME_MAX, "post%d", p);
+        }
+    }
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
+    o->file = H5Fopen(path, H5F_ACC_RDWR, fapl);
+    H5Pclose(fapl);
+    if (o->file < 0) s = h5_fail(msg, path, "opening the file to continue it");
+    /* time series: truncate every column to rows */
+    o->cols = calloc((size_t)ncols, sizeof *o->cols);
+    if (s == CP_OK && !o->cols) s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+    for (int i = 0; s == CP_OK && i < ncols; i++) {
+        char nm[600];
+        snprintf(nm, sizeof nm, "timeseries/%s", cols[i].name);
+        o->cols[i] = H5Dopen2(o->file, nm, H5P_DEFAULT);
+        if (o->cols[i] < 0) {
+            s = cp_fail(msg, CP_ERR_IO, "run file '%s' has no column '%s' to continue: is it "
+                        "the run file of this scenario?", path, nm);
+            break;
+        }
+        o->ncols++;
+        hsize_t d = (hsize_t)rows;
+        if (H5Dset_extent(o->cols[i], &d) < 0) s = h5_fail(msg, path, "truncating a time series");
+    }
+    o->rows = rows;
+    if (s == CP_OK && o->n_posts > 0) {
+        o->pos_value = H5Dopen2(o->file, "particles/posts/position/value", H5P_DEFAULT);
+        o->pos_step = H5Dopen2(o->file, "particles/posts/position/step", H5P_DEFAULT);
+        o->pos_time = H5Dopen2(o->file, "particles/posts/position/time", H5P_DEFAULT);
+        if (o->pos_value < 0 || o->pos_step < 0 || o->pos_time < 0)
+            s = h5_fail(msg, path, "opening /particles/posts/position");
+        hsize_t d3[3] = {(hsize_t)frames, (hsize_t)o->n_beads, 3}, d1 = (hsize_t)frames;
+        if (s == CP_OK && (H5Dset_extent(o->pos_value, d3) < 0 || H5Dset_extent(o->pos_step, &d1) < 0 ||
+                           H5Dset_extent(o->pos_time, &d1) < 0))
+            s = h5_fail(msg, path, "truncating the bead trajectories");
+    }
+    o->frames = frames;
+    /* snapshots: drop those after the checkpoint, index the rest again */
+    if (s == CP_OK && H5Lexists(o->file, "fields", H5P_DEFAULT) > 0) {
+        hid_t F = H5Gopen2(o->file, "fields", H5P_DEFAULT);
+        for (long i = snapshots;; i++) {
+            char nm[32];
+            snprintf(nm, sizeof nm, "%06ld", i);
+            if (H5Lexists(F, nm, H5P_DEFAULT) <= 0) break;
+            if (H5Ldelete(F, nm, H5P_DEFAULT) < 0) {
+                s = h5_fail(msg, path, "removing a snapshot after the checkpoint");
+                break;
+            }
+        }
+        for (long i = 0; s == CP_OK && i < snapshots; i++) {
+            char nm[32];
+            snprintf(nm, sizeof nm, "%06ld", i);
+            hid_t g = H5Lexists(F, nm, H5P_DEFAULT) > 0 ? H5Gopen2(F, nm, H5P_DEFAULT) : -1;
+            if (g < 0) {
+                s = cp_fail(msg, CP_ERR_IO, "run file '%s': snapshot /fields/%s of the checkpoint "
+                            "is missing", path, nm);
+                break;
+            }
+            double t = 0;
+            hid_t a = H5Aopen(g, "time", H5P_DEFAULT);
+            if (a >= 0) {
+                H5Aread(a, H5T_NATIVE_DOUBLE, &t);
+                H5Aclose(a);
+            }
+            snap_scan sc;
+            memset(&sc, 0, sizeof sc);
+            H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, NULL, scan_field, &sc);
+            H5Gclose(g);
+            if (o->snaps == o->cap_snaps) {
+                long cap = o->cap_snaps ? 2 * o->cap_snaps : 64;
+                char **p = realloc(o->snap_xml, (size_t)cap * sizeof *p);
+                if (!p) { s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory"); break; }
+                o->snap_xml = p;
+                o->cap_snaps = cap;
+            }
+            char *xml = snap_xml(o, i, t, sc.f, sc.n);
+            if (!xml) { s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory"); break; }
+            o->snap_xml[o->snaps++] = xml;
+        }
+        H5Gclose(F);
+    } else if (s == CP_OK && snapshots > 0) {
+        s = cp_fail(msg, CP_ERR_IO, "run file '%s' has no /fields but the checkpoint counts %ld "
+                    "snapshots", path, snapshots);
+    }
+    if (s == CP_OK && o->snaps != snapshots)
+        s = cp_fail(msg, CP_ERR_IO, "run file '%s': %ld snapshots found, checkpoint has %ld", path,
+                    o->snaps, snapshots);
+    if (s == CP_OK && H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) s = h5_fail(msg, path, "flushing");
+    if (s == CP_OK) s = write_xmf(o, msg);
+    if (s != CP_OK) {
+        cp_output_close(&o, NULL);
+        return s;
+    }
+    *out = o;
+    return CP_OK;
+}
+
+cp_status cp_output_read_column(cp_output *o, const char *name, double *buf, long n, cp_msg *msg)
+{
+    if (!o || !o->cols) return cp_fail(msg, CP_ERR_STATE, "output: no time series to read");
+    if (n > o->rows) return cp_fail(msg, CP_ERR_PARAM, "output: %ld rows asked, %ld written", n, o->rows);
+    char nm[600];
+    snprintf(nm, sizeof nm, "timeseries/%s", name);
+    hid_t d = H5Dopen2(o->file, nm, H5P_DEFAULT);
+    CP_H5(d, "opening a time series to read it");
+    hsize_t start = 0, count = (hsize_t)n;
+    hid_t fs = H5Dget_space(d), ms = H5Screate_simple(1, &count, NULL);
+    herr_t e = H5Sselect_hyperslab(fs, H5S_SELECT_SET, &start, NULL, &count, NULL);
+    if (e >= 0 && n > 0) e = H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, buf);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    H5Dclose(d);
+    CP_H5(e, "reading a time series");
+    return CP_OK;
+}

@@ -131,4 +131,27 @@ const char *cp_output_xdmf_path(const cp_output *o);
  * CP_ERR_IO if the last flush or close fails (the object is freed anyway). */
 cp_status cp_output_close(cp_output **o, cp_msg *msg);
 
+/* Set an attribute on the group at group ("/" or "analysis/passive"; missing
+ * levels are created), replacing one of the same name. Errors: CP_ERR_IO. */
+cp_status cp_output_attr_str(cp_output *o, const char *group, const char *name,
+                             const char *value, cp_msg *msg);
+cp_status cp_output_attr_f64(cp_output *o, const char *group, const char *name, double value,
+                             cp_msg *msg);
+
+/* Continue an existing run file after a restart: open path read-write,
+ * truncate the time-series columns (which must exist, named as cols) to rows,
+ * the H5MD trajectories to frames, remove snapshots numbered >= snapshots and
+ * rewrite the XDMF index of the remaining ones. info as for create (the root
+ * attributes and /parameters are kept as they are). Errors: CP_ERR_IO (not
+ * the run file of this scenario, missing columns or snapshots, HDF5),
+ * CP_ERR_NOMEM. */
+cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_info *info,
+                           const cp_output_column *cols, int ncols, long rows, long frames,
+                           long snapshots, cp_msg *msg);
+
+/* Read the first n values of time-series column name back (n <= rows).
+ * Errors: CP_ERR_STATE, CP_ERR_PARAM, CP_ERR_IO. */
+cp_status cp_output_read_column(cp_output *o, const char *name, double *buf, long n,
+                                cp_msg *msg);
+
 #endif /* CP_OUTPUT_H */

@@ -183,15 +183,26 @@ void cp_coupled_destroy(cp_coupled **sp)
     *sp = NULL;
 }
 
-/* Zero the force field (each thread its own rows). */
+/* Reset the force field to the lattice's constant body force (zero in most
+ * scenes; each thread its own rows). The sweeps read only the field once the
+ * coupled step owns it, so a constant body force has to live in it. */
 static void zero_force(cp_lbm *l)
 {
     size_t r0, r1;
     my_rows((size_t)l->ny * l->nz, &r0, &r1);
     size_t c0 = r0 * l->nx, n = (r1 - r0) * l->nx;
-    memset(l->fx + c0, 0, n * sizeof(cp_real));
-    memset(l->fy + c0, 0, n * sizeof(cp_real));
-    memset(l->fz + c0, 0, n * sizeof(cp_real));
+    const double *b = l->body_force;
+    if (b[0] == 0 && b[1] == 0 && b[2] == 0) {
+        memset(l->fx + c0, 0, n * sizeof(cp_real));
+        memset(l->fy + c0, 0, n * sizeof(cp_real));
+        memset(l->fz + c0, 0, n * sizeof(cp_real));
+    } else {
+        for (size_t c = c0; c < c0 + n; c++) {
+            l->fx[c] = (cp_real)b[0];
+            l->fy[c] = (cp_real)b[1];
+            l->fz[c] = (cp_real)b[2];
+        }
+    }
     barrier();
 }
 

@@ -1,0 +1,804 @@
+/* main.c — the chemopost program: info, run, plot.
+ *
+ * Exit codes: 0 ok, 1 bad input or scenario, 2 usage, 3 instability during
+ * a run, 4 I/O, 130 / 143 stopped by SIGINT / SIGTERM (after a checkpoint).
+ * See driver/README.md ("The program").
+ */
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "analysis.h"
+#include "checkpoint.h"
+#include "output.h"
+#include "scenario.h"
+#include "sim.h"
+
+#ifndef CP_SOURCE_DIR
+#define CP_SOURCE_DIR "."
+#endif
+#ifndef CP_VERSION_STRING
+#define CP_VERSION_STRING "unknown"
+#endif
+
+enum { EXIT_BAD_INPUT = 1, EXIT_USAGE = 2, EXIT_UNSTABLE = 3, EXIT_IO = 4 };
+
+#define PYTHON "/usr/bin/python3"
+#define PLOT_SCRIPT CP_SOURCE_DIR "/driver/plot/chemopost_plot.py"
+/* Watchdog and signal check at least every this many steps. */
+#define CHECK_EVERY 100
+#define RHO_MIN 0.9
+#define RHO_MAX 1.1
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+        "chemopost " CP_VERSION_STRING " (" CP_REAL_NAME ") - flexible posts in a reactive solution\n"
+        "\n"
+        "usage:\n"
+        "  chemopost help | --help\n"
+        "      this text\n"
+        "  chemopost info SCENARIO.ini [--set SECTION.KEY=VALUE]...\n"
+        "      load and validate the scenario, print the derived lattice numbers and\n"
+        "      every setup check (tau margin, posts' stable dt and spring margins,\n"
+        "      diffusion number, reaction fraction, memory); runs nothing\n"
+        "  chemopost run SCENARIO.ini [--set SECTION.KEY=VALUE]... [--restart CKPT]\n"
+        "                [--output PREFIX] [--threads N] [--no-plot] [--quiet]\n"
+        "      run the scenario: PREFIX.h5 (+ PREFIX.xmf) run file, PREFIX.ckpt checkpoints,\n"
+        "      spectrum and mode class of each passive post, then the figures\n"
+        "  chemopost plot RUN.h5 [ARGS...]\n"
+        "      draw the figures of a run file (" PYTHON " driver/plot/chemopost_plot.py)\n"
+        "\n"
+        "options:\n"
+        "  --set SECTION.KEY=VALUE  override a scenario entry, e.g. --set run.duration=60s or\n"
+        "                           --set 'post passive.kappa_b=0.035 pN mm^2' (repeatable)\n"
+        "  --restart CKPT           continue from checkpoint CKPT (same scenario and overrides);\n"
+        "                           the run file PREFIX.h5 is continued from the checkpoint's rows\n"
+        "  --output PREFIX          output prefix (default: [run] output)\n"
+        "  --threads N              OpenMP threads (default: [run] threads, else OpenMP's)\n"
+        "  --no-plot                do not draw the figures at the end\n"
+        "  --quiet                  no progress line\n"
+        "\n"
+        "exit status: 0 ok, 1 bad input or scenario, 2 usage, 3 instability during the run,\n"
+        "             4 I/O error, 130 / 143 stopped by SIGINT / SIGTERM (checkpoint written)\n");
+}
+
+/* ---- command line ---------------------------------------------------------- */
+typedef struct {
+    const char *scenario;
+    const char **sets;
+    int nsets;
+    const char *restart, *output;
+    int threads, no_plot, quiet;
+} opts;
+
+static int parse_opts(int argc, char **argv, int allow_run, opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
+    if (!o->sets) return EXIT_BAD_INPUT;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+#define NEED_VALUE()                                                                       \
+    do {                                                                                   \
+        if (i + 1 >= argc) {                                                               \
+            fprintf(stderr, "chemopost: option %s needs a value (see chemopost --help)\n", a); \
+            return EXIT_USAGE;                                                             \
+        }                                                                                  \
+    } while (0)
+        if (strcmp(a, "--set") == 0) {
+            NEED_VALUE();
+            o->sets[o->nsets++] = argv[++i];
+        } else if (strncmp(a, "--set=", 6) == 0) {
+            o->sets[o->nsets++] = a + 6;
+        } else if (allow_run && strcmp(a, "--restart") == 0) {
+            NEED_VALUE();
+            o->restart = argv[++i];
+        } else if (allow_run && strcmp(a, "--output") == 0) {
+            NEED_VALUE();
+            o->output = argv[++i];
+        } else if (allow_run && strcmp(a, "--threads") == 0) {
+            NEED_VALUE();
+            char *end;
+            long t = strtol(argv[++i], &end, 10);
+            if (*end || t < 1 || t > 4096) {
+                fprintf(stderr, "chemopost: --threads '%s' must be a whole number >= 1\n", argv[i]);
+                return EXIT_USAGE;
+            }
+            o->threads = (int)t;
+        } else if (allow_run && strcmp(a, "--no-plot") == 0) {
+            o->no_plot = 1;
+        } else if (allow_run && strcmp(a, "--quiet") == 0) {
+            o->quiet = 1;
+        } else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "chemopost: unknown option '%s' (see chemopost --help)\n", a);
+            return EXIT_USAGE;
+        } else if (!o->scenario) {
+            o->scenario = a;
+        } else {
+            fprintf(stderr, "chemopost: unexpected argument '%s': one scenario file only\n", a);
+            return EXIT_USAGE;
+        }
+#undef NEED_VALUE
+    }
+    if (!o->scenario) {
+        fprintf(stderr, "chemopost: no scenario file given (see chemopost --help)\n");
+        return EXIT_USAGE;
+    }
+    return 0;
+}
+
+/* Whole file as a string (NULL + errno on failure). */
+static char *read_text(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    size_t cap = 4096, n = 0;
+    char *s = malloc(cap);
+    for (size_t k; s && (k = fread(s + n, 1, cap - n - 1, f)) > 0;) {
+        n += k;
+        if (cap - n - 1 == 0) {
+            char *p = realloc(s, cap * 2);
+            if (!p) { free(s); s = NULL; break; }
+            s = p;
+            cap *= 2;
+        }
+    }
+    fclose(f);
+    if (s) s[n] = 0;
+    return s;
+}
+
+/* Load + validate; prints the error and returns the exit code, or 0. */
+static int load(const opts *o, cp_scenario **sc, cp_derived_list *dl)
+{
+    cp_msg m;
+    cp_status st = cp_scenario_load(o->scenario, o->sets, o->nsets, sc, &m);
+    if (st != CP_OK) {
+        fprintf(stderr, "chemopost: %s\n", m.text);
+        return EXIT_BAD_INPUT;
+    }
+    memset(dl, 0, sizeof *dl);
+    if (cp_scenario_derive(*sc, dl, &m) != CP_OK) {
+        fprintf(stderr, "chemopost: %s\n", m.text);
+        return EXIT_BAD_INPUT;
+    }
+    return 0;
+}
+
+/* ---- info ------------------------------------------------------------------ */
+static int cmd_info(int argc, char **argv)
+{
+    opts o;
+    int rc = parse_opts(argc, argv, 0, &o);
+    if (rc) return rc;
+    cp_scenario *sc = NULL;
+    cp_derived_list dl;
+    if ((rc = load(&o, &sc, &dl))) return rc;
+    cp_scenario_print(sc, &dl, stdout);
+    cp_sim_params p;
+    cp_msg m;
+    cp_status st = cp_sim_params_make(sc, &p, &m);
+    if (st == CP_OK) {
+        printf("checks (lattice units):\n");
+        st = cp_sim_check(sc, &p, stdout, &m);
+        cp_sim_params_free(&p);
+    }
+    if (st != CP_OK) {
+        fprintf(stderr, "chemopost: %s: %s\n", o.scenario, m.text);
+        rc = EXIT_BAD_INPUT;
+    } else {
+        printf("all checks passed: %ld steps of %g s, %.4g M cell updates\n", sc->steps, sc->dt,
+               (double)sc->steps * sc->n[0] * sc->n[1] * sc->n[2] / 1e6);
+    }
+    cp_derived_list_free(&dl);
+    cp_scenario_destroy(&sc);
+    free(o.sets);
+    return rc;
+}
+
+/* ---- plot ------------------------------------------------------------------ */
+/* Run the plot script with args; returns its exit status, or -1 if python
+ * cannot be started. */
+static int run_plot(int nargs, char **args)
+{
+    char **av = calloc((size_t)nargs + 3, sizeof *av);
+    if (!av) return -1;
+    av[0] = PYTHON;
+    av[1] = PLOT_SCRIPT;
+    for (int i = 0; i < nargs; i++) av[2 + i] = args[i];
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid = fork();
+    if (pid < 0) { free(av); return -1; }
+    if (pid == 0) {
+        execv(PYTHON, av);
+        _exit(127);
+    }
+    free(av);
+    int status;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    if (WIFEXITED(status)) return WEXITSTATUS(status) == 127 ? -1 : WEXITSTATUS(status);
+    return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+static int have_matplotlib(void)
+{
+    if (access(PYTHON, X_OK) != 0) return 0;
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid < 0) return 0;
+    if (pid == 0) {
+        execl(PYTHON, PYTHON, "-c", "import matplotlib, h5py, numpy", (char *)NULL);
+        _exit(127);
+    }
+    int status;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+static int cmd_plot(int argc, char **argv)
+{
+    if (argc < 1) {
+        fprintf(stderr, "chemopost plot: no run file given (chemopost plot RUN.h5 [ARGS...])\n");
+        return EXIT_USAGE;
+    }
+    if (access(PYTHON, X_OK) != 0) {
+        fprintf(stderr, "chemopost plot: %s not found: install python3-matplotlib python3-h5py\n",
+                PYTHON);
+        return EXIT_IO;
+    }
+    int rc = run_plot(argc, argv);
+    if (rc < 0) {
+        fprintf(stderr, "chemopost plot: cannot run %s %s\n", PYTHON, PLOT_SCRIPT);
+        return EXIT_IO;
+    }
+    return rc;
+}
+
+/* ---- run ------------------------------------------------------------------- */
+static volatile sig_atomic_t g_signal = 0;
+static void on_signal(int sig) { g_signal = sig; }
+
+static double wall(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void fmt_time(double s, char *buf, size_t n)
+{
+    if (s < 120) snprintf(buf, n, "%.1f s", s);
+    else if (s < 7200) snprintf(buf, n, "%.2f min", s / 60);
+    else snprintf(buf, n, "%.3f h", s / 3600);
+}
+
+typedef struct {
+    const cp_scenario *sc;
+    cp_sim sim;
+    cp_output *out;
+    int ncols;
+    cp_output_column *cols;
+    char (*colnames)[CP_NAME_MAX + 32];
+    double *row;
+    double *beadpos;   /* 3 * nbeads, m */
+    cp_real *buf[4];   /* snapshot scratch: ux, uy, uz, rho in SI */
+    cp_real **cbuf;    /* per species, mM */
+} run_ctx;
+
+static void add_col(run_ctx *r, const char *name, const char *unit, const char *desc)
+{
+    snprintf(r->colnames[r->ncols], sizeof r->colnames[0], "%s", name);
+    r->cols[r->ncols].name = r->colnames[r->ncols];
+    r->cols[r->ncols].unit = unit;
+    r->cols[r->ncols].description = desc;
+    r->ncols++;
+}
+
+static int setup_columns(run_ctx *r)
+{
+    const cp_scenario *sc = r->sc;
+    int n = 1 + 3 * sc->n_posts + 2 + 2 * sc->n_species;
+    r->cols = calloc((size_t)n, sizeof *r->cols);
+    r->colnames = calloc((size_t)n, sizeof *r->colnames);
+    r->row = calloc((size_t)n, sizeof *r->row);
+    if (!r->cols || !r->colnames || !r->row) return -1;
+    add_col(r, "time", "s", "simulated time step * dt");
+    char b[CP_NAME_MAX + 32];
+    for (int p = 0; p < sc->n_posts; p++) {
+        const char *ax[3] = {"tip_x", "tip_y", "tip_z"};
+        for (int a = 0; a < 3; a++) {
+            snprintf(b, sizeof b, "post.%s.%s", sc->posts[p].name, ax[a]);
+            add_col(r, b, "m", "position of the post's last bead (chamber corner at 0)");
+        }
+    }
+    add_col(r, "u_mean", "m/s", "mean |u| over the fluid cells (moments of the last sweep)");
+    add_col(r, "u_max", "m/s", "largest |u| over the fluid cells (moments of the last sweep)");
+    for (int j = 0; j < sc->n_species; j++) {
+        snprintf(b, sizeof b, "C_mean.%s", sc->species[j].name);
+        add_col(r, b, "mM", "volume mean concentration (mM = mol/m^3)");
+        snprintf(b, sizeof b, "N_total.%s", sc->species[j].name);
+        add_col(r, b, "mol", "total amount in the chamber");
+    }
+    return 0;
+}
+
+static void bead_positions(run_ctx *r)
+{
+    const cp_posts *ps = r->sim.posts;
+    if (!ps) return;
+    double dx = r->sc->dx;
+    for (long b = 0; b < ps->nbeads; b++) {
+        r->beadpos[3 * b + 0] = ps->x[b] * dx;
+        r->beadpos[3 * b + 1] = ps->y[b] * dx;
+        r->beadpos[3 * b + 2] = ps->z[b] * dx;
+    }
+}
+
+static cp_status write_row(run_ctx *r, cp_msg *msg)
+{
+    const cp_scenario *sc = r->sc;
+    const cp_lattice_units *lu = &sc->lu;
+    const cp_lbm *l = r->sim.lbm;
+    const long step = r->sim.cpl->step;
+    int k = 0;
+    r->row[k++] = (double)step * sc->dt;
+    const cp_posts *ps = r->sim.posts;
+    for (int p = 0; p < sc->n_posts; p++) {
+        long tip = ps->first[p + 1] - 1;
+        r->row[k++] = ps->x[tip] * sc->dx;
+        r->row[k++] = ps->y[tip] * sc->dx;
+        r->row[k++] = ps->z[tip] * sc->dx;
+    }
+    double sum = 0, umax = 0;
+    for (size_t c = 0; c < l->ncells; c++) {
+        double u = sqrt((double)l->ux[c] * l->ux[c] + (double)l->uy[c] * l->uy[c] +
+                        (double)l->uz[c] * l->uz[c]);
+        sum += u;
+        if (u > umax) umax = u;
+    }
+    r->row[k++] = cp_units_to_si(lu, CP_Q_VELOCITY, sum / (double)l->ncells);
+    r->row[k++] = cp_units_to_si(lu, CP_Q_VELOCITY, umax);
+    for (int j = 0; j < sc->n_species; j++) {
+        double tot = cp_ard_total(r->sim.ard, j);
+        r->row[k++] = cp_units_to_si(lu, CP_Q_CONCENTRATION, tot / (double)l->ncells);
+        r->row[k++] = cp_units_to_si(lu, CP_Q_AMOUNT, tot);
+    }
+    if (ps) {
+        bead_positions(r);
+        CP_TRY(cp_output_write_beads(r->out, step, (double)step * sc->dt, r->beadpos, msg));
+    }
+    return cp_output_append_row(r->out, r->row, msg);
+}
+
+static cp_status write_snapshot(run_ctx *r, cp_msg *msg)
+{
+    const cp_scenario *sc = r->sc;
+    const cp_lattice_units *lu = &sc->lu;
+    const cp_lbm *l = r->sim.lbm;
+    const size_t nc = l->ncells;
+    const double us = cp_units_to_si(lu, CP_Q_VELOCITY, 1.0);
+    const double rs = cp_units_to_si(lu, CP_Q_DENSITY, 1.0);
+    for (size_t c = 0; c < nc; c++) {
+        r->buf[0][c] = (cp_real)(l->ux[c] * us);
+        r->buf[1][c] = (cp_real)(l->uy[c] * us);
+        r->buf[2][c] = (cp_real)(l->uz[c] * us);
+        r->buf[3][c] = (cp_real)(l->rho[c] * rs);
+    }
+    const cp_out_dtype dt = sizeof(cp_real) == 4 ? CP_OUT_F32 : CP_OUT_F64;
+    cp_output_field f[2 + CP_ARD_MAX_SPECIES];
+    char names[CP_ARD_MAX_SPECIES][CP_NAME_MAX + 4];
+    int nf = 0;
+    f[nf++] = (cp_output_field){"u", "m/s", 3, dt, {r->buf[0], r->buf[1], r->buf[2]}};
+    f[nf++] = (cp_output_field){"rho", "kg/m^3", 1, dt, {r->buf[3], NULL, NULL}};
+    const double cs = cp_units_to_si(lu, CP_Q_CONCENTRATION, 1.0);
+    for (int j = 0; j < sc->n_species; j++) {
+        const cp_real *src = r->sim.ard->c[j];
+        for (size_t c = 0; c < nc; c++) r->cbuf[j][c] = (cp_real)(src[c] * cs);
+        snprintf(names[j], sizeof names[j], "C.%s", sc->species[j].name);
+        f[nf++] = (cp_output_field){names[j], "mM", 1, dt, {r->cbuf[j], NULL, NULL}};
+    }
+    bead_positions(r);
+    long step = r->sim.cpl->step;
+    return cp_output_snapshot(r->out, step, (double)step * sc->dt, f, nf,
+                              r->sim.posts ? r->beadpos : NULL, msg);
+}
+
+static cp_status save_ckpt(run_ctx *r, const char *path, const char *hash_text, cp_msg *msg)
+{
+    cp_sim_counts cnt = {cp_output_rows(r->out), cp_output_frames(r->out),
+                         cp_output_snapshots(r->out)};
+    return cp_sim_save(&r->sim, path, hash_text, &cnt, msg);
+}
+
+/* Read a time-series column back from the run file (for the analysis). */
+static double *read_column(cp_output *out, const char *name, long n)
+{
+    double *v = malloc((size_t)(n > 0 ? n : 1) * sizeof *v);
+    if (v && cp_output_read_column(out, name, v, n, NULL) != CP_OK) {
+        free(v);
+        v = NULL;
+    }
+    return v;
+}
+
+static void analyse(run_ctx *r, const char *h5path)
+{
+    const cp_scenario *sc = r->sc;
+    long n = cp_output_rows(r->out);
+    int any = 0;
+    for (int p = 0; p < sc->n_posts; p++) any |= sc->posts[p].enzyme < 0;
+    if (!any) return;
+    double *t = read_column(r->out, "time", n);
+    printf("analysis (transient %g s, %ld samples every %g s):\n", sc->transient, n,
+           sc->output_interval);
+    for (int p = 0; p < sc->n_posts; p++) {
+        const cp_post *q = &sc->posts[p];
+        if (q->enzyme >= 0) continue;
+        char b[3][CP_NAME_MAX + 32];
+        double *xyz[3];
+        const char *ax[3] = {"tip_x", "tip_y", "tip_z"};
+        for (int a = 0; a < 3; a++) {
+            snprintf(b[a], sizeof b[a], "post.%s.%s", q->name, ax[a]);
+            xyz[a] = read_column(r->out, b[a], n);
+        }
+        char grp[CP_NAME_MAX + 16];
+        snprintf(grp, sizeof grp, "analysis/%s", q->name);
+        cp_msg m;
+        if (!t || !xyz[0] || !xyz[1] || !xyz[2]) {
+            printf("  post %s: cannot read its time series back from %s\n", q->name, h5path);
+        } else {
+            cp_spectrum spec;
+            memset(&spec, 0, sizeof spec);
+            cp_spectrum_opts so = cp_spectrum_defaults();
+            so.skip_s = sc->transient;
+            cp_status s1 = cp_spectrum_compute(xyz[2], (size_t)n, sc->output_interval, &so, &spec, &m);
+            if (s1 != CP_OK) printf("  post %s: no spectrum: %s\n", q->name, m.text);
+            cp_tip_series ts = {t, xyz[0], xyz[1], xyz[2], (size_t)n, q->length,
+                                {q->x, q->y, q->anchor_height},
+                                {sc->size[0], sc->size[1], sc->size[2]}, sc->transient};
+            cp_post_class pc;
+            cp_status s2 = cp_classify_post(&ts, NULL, &pc, &m);
+            if (s2 != CP_OK) {
+                printf("  post %s: not classified: %s\n", q->name, m.text);
+                cp_output_attr_str(r->out, grp, "label", "none", NULL);
+                cp_output_attr_str(r->out, grp, "reason", m.text, NULL);
+            } else {
+                double f = s1 == CP_OK && spec.has_peak ? spec.f_peak : NAN;
+                double res = s1 == CP_OK ? spec.resolution : pc.m.resolution;
+                printf("  post %s: %s (rule %s), f = %.4g mHz (resolution %.3g mHz), peak share %.3g\n"
+                       "    %s\n", q->name, cp_mode_name(pc.mode), pc.rule, f * 1e3, res * 1e3,
+                       s1 == CP_OK ? spec.peak_share : 0.0, pc.reason);
+                const cp_post_metrics *mm = &pc.m;
+                struct { const char *k; double v; } a[] = {
+                    {"f_mHz", f * 1e3}, {"resolution_mHz", res * 1e3},
+                    {"peak_share", s1 == CP_OK ? spec.peak_share : NAN},
+                    {"peak_amp_m", s1 == CP_OK ? spec.peak_amp : NAN},
+                    {"n_window", (double)mm->n_window}, {"t_window_s", mm->t_window},
+                    {"n_extrema", (double)mm->n_extrema}, {"n_cycles", mm->n_cycles},
+                    {"amp_max", mm->amp_max}, {"amp_first", mm->amp_first},
+                    {"amp_last", mm->amp_last}, {"decay_fit", mm->decay_fit},
+                    {"decay_ratio", mm->decay_ratio}, {"h_end", mm->h_end},
+                    {"wall_gap_end", mm->wall_gap_end}, {"drift_end", mm->drift_end},
+                    {"bend_end", mm->bend_end}, {"lateral_amp", mm->lateral_amp},
+                    {"transient_s", sc->transient}};
+                cp_output_attr_str(r->out, grp, "label", cp_mode_name(pc.mode), NULL);
+                cp_output_attr_str(r->out, grp, "rule", pc.rule, NULL);
+                cp_output_attr_str(r->out, grp, "reason", pc.reason, NULL);
+                for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
+                    cp_output_attr_f64(r->out, grp, a[i].k, a[i].v, NULL);
+            }
+            cp_spectrum_release(&spec);
+        }
+        for (int a = 0; a < 3; a++) free(xyz[a]);
+    }
+    free(t);
+    cp_output_flush(r->out, NULL);
+}
+
+static int io_fail(run_ctx *r, const cp_msg *m)
+{
+    fprintf(stderr, "chemopost: I/O error: %s\n", m->text);
+    cp_output_close(&r->out, NULL);
+    return EXIT_IO;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    opts o;
+    int rc = parse_opts(argc, argv, 1, &o);
+    if (rc) return rc;
+    double t_start = wall();
+    cp_scenario *sc = NULL;
+    cp_derived_list dl;
+    if ((rc = load(&o, &sc, &dl))) return rc;
+    cp_msg m;
+
+    /* the scenario as run: file text, then the overrides as comments */
+    char *text = read_text(o.scenario);
+    if (!text) {
+        fprintf(stderr, "chemopost: cannot read '%s': %s\n", o.scenario, strerror(errno));
+        return EXIT_BAD_INPUT;
+    }
+    size_t tl = strlen(text) + 64;
+    for (int i = 0; i < o.nsets; i++) tl += strlen(o.sets[i]) + 8;
+    char *hash_text = malloc(tl), *overrides = malloc(tl);
+    if (!hash_text || !overrides) return EXIT_BAD_INPUT;
+    strcpy(hash_text, text);
+    overrides[0] = 0;
+    if (o.nsets) strcat(hash_text, "\n; command-line overrides (--set):\n");
+    for (int i = 0; i < o.nsets; i++) {
+        strcat(hash_text, "; ");
+        strcat(hash_text, o.sets[i]);
+        strcat(hash_text, "\n");
+        strcat(overrides, o.sets[i]);
+        if (i + 1 < o.nsets) strcat(overrides, "\n");
+    }
+
+    /* threads */
+    int threads = o.threads > 0 ? o.threads : sc->threads;
+#ifdef _OPENMP
+    if (threads > 0) omp_set_num_threads(threads);
+    threads = omp_get_max_threads();
+    const char *bind_names[] = {"false", "true", "master", "close", "spread"};
+    int pb = (int)omp_get_proc_bind();
+    const char *env_bind = getenv("OMP_PROC_BIND"), *env_places = getenv("OMP_PLACES");
+    printf("threads: %d OpenMP thread%s, proc_bind %s (OMP_PROC_BIND=%s, OMP_PLACES=%s), %d cores "
+           "available\n", threads, threads == 1 ? "" : "s", pb >= 0 && pb <= 4 ? bind_names[pb] : "?",
+           env_bind ? env_bind : "unset", env_places ? env_places : "unset", omp_get_num_procs());
+#else
+    threads = 1;
+    printf("threads: 1 (built without OpenMP)\n");
+#endif
+    int ftz = cp_fp_flush_denormals_all();
+    printf("denormals: %s\n", ftz ? "flushed to zero (FTZ/DAZ) in every thread" : "not supported here");
+    cp_scenario_print(sc, &dl, stdout);
+
+    /* output names, refused before anything runs */
+    const char *prefix = o.output ? o.output : sc->output;
+    size_t pl = strlen(prefix) + 16;
+    char *h5path = malloc(pl), *ckpath = malloc(pl);
+    snprintf(h5path, pl, "%s.h5", prefix);
+    snprintf(ckpath, pl, "%s.ckpt", prefix);
+    if (cp_output_check_writable(h5path, &m) != CP_OK) {
+        fprintf(stderr, "chemopost: output prefix '%s': %s\n", prefix, m.text);
+        return EXIT_IO;
+    }
+
+    /* the scene */
+    run_ctx r;
+    memset(&r, 0, sizeof r);
+    r.sc = sc;
+    cp_status st = cp_sim_create(&r.sim, sc, &m);
+    if (st != CP_OK) {
+        fprintf(stderr, "chemopost: %s: %s\n", o.scenario, m.text);
+        return EXIT_BAD_INPUT;
+    }
+    cp_sim_counts counts = {0, 0, 0};
+    if (o.restart) {
+        st = cp_sim_restore(&r.sim, o.restart, hash_text, &counts, &m);
+        if (st != CP_OK) {
+            fprintf(stderr, "chemopost: restart: %s\n", m.text);
+            return st == CP_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+        }
+        printf("restart: %s at step %ld (t = %g s); %ld rows, %ld frames, %ld snapshots kept\n",
+               o.restart, r.sim.cpl->step, r.sim.cpl->step * sc->dt, counts.rows, counts.frames,
+               counts.snapshots);
+    }
+    const size_t nc = r.sim.lbm->ncells;
+    for (int k = 0; k < 4; k++) r.buf[k] = malloc(nc * sizeof(cp_real));
+    r.cbuf = calloc((size_t)sc->n_species + 1, sizeof *r.cbuf);
+    for (int j = 0; j < sc->n_species; j++) r.cbuf[j] = malloc(nc * sizeof(cp_real));
+    const long nbeads = r.sim.posts ? r.sim.posts->nbeads : 0;
+    r.beadpos = malloc((size_t)(3 * nbeads + 3) * sizeof(double));
+    if (setup_columns(&r) != 0 || !r.beadpos) {
+        fprintf(stderr, "chemopost: out of memory\n");
+        return EXIT_BAD_INPUT;
+    }
+
+    /* the run file */
+    int *beads = calloc((size_t)sc->n_posts + 1, sizeof *beads);
+    const char **pnames = calloc((size_t)sc->n_posts + 1, sizeof *pnames);
+    double *radius = calloc((size_t)nbeads + 1, sizeof *radius);
+    for (int p = 0, b = 0; p < sc->n_posts; p++) {
+        beads[p] = sc->posts[p].beads;
+        pnames[p] = sc->posts[p].name;
+        for (int i = 0; i < beads[p]; i++) radius[b++] = sc->posts[p].radius;
+    }
+    cp_output_info info = {0};
+    info.scenario_text = hash_text;
+    info.scenario_source = o.scenario;
+    info.params = dl.items;
+    info.n_params = dl.n;
+    info.threads = threads;
+    for (int a = 0; a < 3; a++) {
+        info.n[a] = sc->n[a];
+        info.periodic[a] = sc->periodic[a];
+    }
+    info.dx = sc->dx;
+    info.n_posts = sc->n_posts;
+    info.beads = beads;
+    info.post_names = pnames;
+    info.bead_radius = radius;
+    if (o.restart) {
+        st = cp_output_reopen(&r.out, h5path, &info, r.cols, r.ncols, counts.rows, counts.frames,
+                              counts.snapshots, &m);
+        if (st != CP_OK) {
+            fprintf(stderr, "chemopost: restart: cannot continue the run file: %s\n", m.text);
+            return EXIT_IO;
+        }
+    } else {
+        st = cp_output_create(&r.out, h5path, &info, &m);
+        if (st == CP_OK) st = cp_output_define_timeseries(r.out, r.cols, r.ncols, &m);
+        if (st == CP_OK) st = cp_output_attr_str(r.out, "/", "overrides", overrides, &m);
+        if (st == CP_OK) st = cp_output_attr_f64(r.out, "parameters", "transient", sc->transient, &m);
+        if (st == CP_OK) st = cp_output_attr_str(r.out, "parameters", "transient.unit", "s", &m);
+        if (st != CP_OK) return io_fail(&r, &m);
+    }
+    free(beads);
+    free(pnames);
+    free(radius);
+    printf("output: %s (+ %s)%s\n", h5path, cp_output_xdmf_path(r.out),
+           sc->checkpoint_every ? ", checkpoints " : "");
+    if (sc->checkpoint_every) printf("  checkpoints: %s every %ld steps\n", ckpath, sc->checkpoint_every);
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    cp_coupled *cpl = r.sim.cpl;
+    const long steps = sc->steps, out_every = sc->output_every, snap_every = sc->snapshot_every,
+               ck_every = sc->checkpoint_every;
+    if (!o.restart) {
+        if ((st = write_row(&r, &m)) != CP_OK) return io_fail(&r, &m);
+        if (snap_every && (st = write_snapshot(&r, &m)) != CP_OK) return io_fail(&r, &m);
+    }
+
+    /* the time loop: blocks between events, one parallel region each */
+    const long step0 = cpl->step;
+    const double t_loop = wall();
+    const int tty = isatty(fileno(stderr));
+    double t_prog = t_loop;
+    int progress_shown = 0;
+    const double cells = (double)nc;
+    while (cpl->step < steps) {
+        long n = cpl->step;
+        long next = n + CHECK_EVERY - n % CHECK_EVERY;
+        long e = n + out_every - n % out_every;
+        if (e < next) next = e;
+        if (snap_every && (e = n + snap_every - n % snap_every) < next) next = e;
+        if (ck_every && (e = n + ck_every - n % ck_every) < next) next = e;
+        if (next > steps) next = steps;
+        cp_coupled_run(cpl, next - n);
+        n = cpl->step;
+
+        st = cp_coupled_check(cpl, RHO_MIN, RHO_MAX, &m);
+        if (st != CP_OK) {
+            if (!o.quiet && progress_shown && tty) fputc('\n', stderr);
+            fprintf(stderr, "chemopost: the run became unstable at step %ld (t = %.6g s): %s\n", n,
+                    n * sc->dt, m.text);
+            if (ck_every && access(ckpath, F_OK) == 0)
+                fprintf(stderr, "chemopost: the last good checkpoint '%s' is kept (not overwritten)\n",
+                        ckpath);
+            cp_output_close(&r.out, NULL);
+            return EXIT_UNSTABLE;
+        }
+        if (n % out_every == 0 && (st = write_row(&r, &m)) != CP_OK) return io_fail(&r, &m);
+        if (snap_every && n % snap_every == 0 && (st = write_snapshot(&r, &m)) != CP_OK)
+            return io_fail(&r, &m);
+        if (ck_every && (n % ck_every == 0 || n == steps) &&
+            (st = save_ckpt(&r, ckpath, hash_text, &m)) != CP_OK)
+            return io_fail(&r, &m);
+
+        double now = wall();
+        if (!o.quiet && now - t_loop > 3.0 && (now - t_prog > (tty ? 0.5 : 10.0) || n == steps)) {
+            double done = (double)(n - step0), el = now - t_loop;
+            double mlups = done * cells / el / 1e6;
+            double eta = done > 0 ? (double)(steps - n) * el / done : 0;
+            char ts[32], es[32];
+            fmt_time(n * sc->dt, ts, sizeof ts);
+            fmt_time(eta, es, sizeof es);
+            fprintf(stderr, "%sstep %ld/%ld  t = %s  %5.1f %%  %.1f MLUPS  ETA %s%s",
+                    tty ? "\r" : "", n, steps, ts, 100.0 * n / steps, mlups, es,
+                    tty ? "   " : "\n");
+            fflush(stderr);
+            t_prog = now;
+            progress_shown = 1;
+        }
+        if (g_signal) {
+            int sig = g_signal;
+            if (progress_shown && tty) fputc('\n', stderr);
+            st = save_ckpt(&r, ckpath, hash_text, &m);
+            cp_msg m2;
+            cp_status sc2 = cp_output_close(&r.out, &m2);
+            if (st != CP_OK || sc2 != CP_OK) {
+                fprintf(stderr, "chemopost: stopped by %s at step %ld, but: %s\n",
+                        sig == SIGINT ? "SIGINT" : "SIGTERM", n, st != CP_OK ? m.text : m2.text);
+                return EXIT_IO;
+            }
+            fprintf(stderr, "chemopost: stopped by %s at step %ld (t = %.6g s); checkpoint written to "
+                    "'%s'.\n  continue with: chemopost run %s", sig == SIGINT ? "SIGINT" : "SIGTERM",
+                    n, n * sc->dt, ckpath, o.scenario);
+            for (int i = 0; i < o.nsets; i++) fprintf(stderr, " --set '%s'", o.sets[i]);
+            fprintf(stderr, " --output %s --restart %s\n", prefix, ckpath);
+            return sig == SIGINT ? 130 : 143;
+        }
+    }
+    if (!o.quiet && progress_shown && tty) fputc('\n', stderr);
+    double el = wall() - t_loop;
+    double done = (double)(cpl->step - step0);
+    printf("done: %ld steps (t = %g s) in %.3f s wall (%.3f s total), %.1f MLUPS\n",
+           (long)done, cpl->step * sc->dt, el, wall() - t_start, el > 0 ? done * cells / el / 1e6 : 0.0);
+
+    analyse(&r, h5path);
+    if (cp_output_close(&r.out, &m) != CP_OK) {
+        fprintf(stderr, "chemopost: I/O error: %s\n", m.text);
+        return EXIT_IO;
+    }
+    rc = 0;
+    if (!o.no_plot) {
+        if (!have_matplotlib()) {
+            printf("note: %s with matplotlib, h5py and numpy not found: no figures (install "
+                   "python3-matplotlib python3-h5py; draw them later with chemopost plot %s)\n",
+                   PYTHON, h5path);
+        } else {
+            char *args[1] = {h5path};
+            int prc = run_plot(1, args);
+            if (prc != 0)
+                printf("note: the plot script exited with status %d; the run itself is complete\n", prc);
+        }
+    }
+    for (int k = 0; k < 4; k++) free(r.buf[k]);
+    for (int j = 0; j < sc->n_species; j++) free(r.cbuf[j]);
+    free(r.cbuf);
+    free(r.beadpos);
+    free(r.cols);
+    free(r.colnames);
+    free(r.row);
+    cp_sim_destroy(&r.sim);
+    cp_derived_list_free(&dl);
+    cp_scenario_destroy(&sc);
+    free(text);
+    free(hash_text);
+    free(overrides);
+    free(h5path);
+    free(ckpath);
+    free(o.sets);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return EXIT_USAGE;
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0) {
+        usage(stdout);
+        return 0;
+    }
+    if (strcmp(cmd, "--version") == 0) {
+        printf("chemopost %s (%s)\n", CP_VERSION_STRING, CP_REAL_NAME);
+        return 0;
+    }
+    if (strcmp(cmd, "info") == 0) return cmd_info(argc - 2, argv + 2);
+    if (strcmp(cmd, "run") == 0) return cmd_run(argc - 2, argv + 2);
+    if (strcmp(cmd, "plot") == 0) return cmd_plot(argc - 2, argv + 2);
+    fprintf(stderr, "chemopost: unknown command '%s' (commands: help, info, run, plot)\n", cmd);
+    return EXIT_USAGE;
+}
