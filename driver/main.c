@@ -649,8 +649,7 @@ static int cmd_run(int argc, char **argv)
     free(beads);
     free(pnames);
     free(radius);
-    printf("output: %s (+ %s)%s\n", h5path, cp_output_xdmf_path(r.out),
-           sc->checkpoint_every ? ", checkpoints " : "");
+    printf("output: %s (+ %s)\n", h5path, cp_output_xdmf_path(r.out));
     if (sc->checkpoint_every) printf("  checkpoints: %s every %ld steps\n", ckpath, sc->checkpoint_every);
 
     struct sigaction sa;

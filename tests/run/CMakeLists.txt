@@ -1,0 +1,13 @@
+# tests/run: the chemopost program end to end (Python 3 + h5py from Debian).
+# Cases: errors (exit codes and messages), golden (time series vs golden_small.csv),
+# threads (1 vs 2 threads bitwise), restart (SIGKILL + --restart bitwise), layout
+# (XDMF references, H5MD groups, /analysis).
+if(TARGET chemopost AND CP_PYTHON)
+  foreach(case errors golden threads restart layout)
+    add_test(NAME run_${case}
+             COMMAND ${CP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_run.py
+                     --exe $<TARGET_FILE:chemopost> --src ${CMAKE_SOURCE_DIR}
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/work_${case} ${case})
+    set_tests_properties(run_${case} PROPERTIES LABELS unit TIMEOUT 120)
+  endforeach()
+endif()
