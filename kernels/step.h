@@ -3,7 +3,8 @@
  * One step n -> n+1 (lattice units, dt = 1), in this order:
  *
  *  1. Force field (when IB or chemistry is due this step, else the previous
- *     field is kept): zero it; posts' bead forces at r^n (stretching, bending
+ *     field is kept): reset it to the lattice's constant body force (zero in
+ *     most scenes); posts' bead forces at r^n (stretching, bending
  *     with clamp, anchor, Morse bead-bead and bead-wall) spread onto it with
  *     the delta kernel; buoyancy of C^n added.
  *  2. Enzymes (when chemistry is due): C^n interpolated at every coated bead,
