@@ -81,6 +81,17 @@ def case_errors(a):
         check(rc == 4 and "output" in err, f"unwritable output '{bad}': exit 4 with the message"
               + ("" if rc == 4 else f" (rc {rc}, {err.strip()!r})"))
     check(os.listdir(w) == [], "nothing was written by the failing commands")
+    # a body force far too strong for a closed box: the watchdog stops the run
+    rc, out, err = run(a.exe, "run", small(a.src), "--set", "body_force.force_density=3000, 0, 0 N/m^3",
+                       "--output", os.path.join(w, "unstable"), "--no-plot", "--quiet", cwd=w)
+    check(rc == 3 and "unstable at step" in err and "cell (" in err,
+          "instability: exit 3, message names the step, time and cell")
+    try:
+        with h5py.File(os.path.join(w, "unstable.h5"), "r") as f:
+            ok = f["timeseries/time"].shape[0] >= 1
+    except Exception:  # noqa: BLE001
+        ok = False
+    check(ok, "the unstable run's HDF5 was closed cleanly (opens, holds the first row)")
 
 
 # ---- golden: the time series of the small run ------------------------------------------------
