@@ -459,9 +459,14 @@ static cp_status build_domain(builder *b)
     for (int i = 0; i < 3; i++) {
         s->periodic[i] = per[i];
         double cells = s->size[i] / s->dx;
-        long n = lround(cells);
         if (!(s->size[i] > 0))
             return entry_fail(b, e, CP_ERR_PARAM, "L%c = %g m must be > 0", axis[i], s->size[i]);
+        /* before lround: beyond the range of long (or infinite, from "1e308 mm")
+         * its result is unspecified, and inf - n compares as "whole" */
+        if (!(cells <= 100000.5))
+            return entry_fail(b, e, CP_ERR_PARAM, "L%c = %g mm is %.4g cells of dx = %g um; the "
+                              "limit is 100000 per axis", axis[i], s->size[i] * 1e3, cells, s->dx * 1e6);
+        long n = lround(cells);
         if (fabs(cells - (double)n) > 1e-6 * fmax(1.0, cells))
             return entry_fail(b, e, CP_ERR_PARAM,
                               "L%c = %g mm is not a whole number of cells (%.6g x dx = %g um)",
@@ -876,10 +881,15 @@ static cp_status interval(builder *b, int sec, const char *key, double def, doub
     *steps = 0;
     if (*t < 0) return entry_fail(b, e, CP_ERR_PARAM, "must be >= 0 (0 = never)");
     if (*t == 0) return CP_OK;
-    /* rounded to whole steps; the derived list shows the step count */
-    *steps = lround(*t / b->s->dt);
     if (*t < b->s->dt)
         return entry_fail(b, e, CP_ERR_PARAM, "is shorter than the time step dt = %g s", b->s->dt);
+    /* lround is unspecified beyond the range of long (x86 gives LONG_MIN, a
+     * negative interval); same bound as the run's step count */
+    if (*t / b->s->dt > 9e15)
+        return entry_fail(b, e, CP_ERR_PARAM, "is %.4g time steps of dt = %g s; the limit is 9e15",
+                          *t / b->s->dt, b->s->dt);
+    /* rounded to whole steps; the derived list shows the step count */
+    *steps = lround(*t / b->s->dt);
     return CP_OK;
 }
 

@@ -333,6 +333,8 @@ static cp_status parse_expect(const char *text, cp_quantity q, double dx, int al
             return cp_fail(msg, CP_ERR_PARAM,
                            "'%s' is in cells, but the cell size dx is not known here", text);
         *si = v * f * dx;
+        if (!isfinite(*si)) /* as below: a huge count of large cells overflows too */
+            return cp_fail(msg, CP_ERR_PARAM, "'%s' overflows in SI units (dx = %g m)", text, dx);
         return CP_OK;
     }
     if (!cp_dim_equal(want, d)) {

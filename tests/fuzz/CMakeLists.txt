@@ -1,10 +1,11 @@
 # Bad input: the scenario reader under a fuzzer, and explicit bad-input tests.
 #
-# fuzz_scenario_run: the fuzz target with a plain main (fuzz_main.c), run by
+# fuzz_scenario_regressions: the fuzz target with a plain main (fuzz_main.c), run by
 # CTest over the seed corpus and the saved crash inputs; under
 # CMAKE_BUILD_TYPE=Asan every one also runs under address+undefined checks.
 cp_add_test(NAME fuzz_scenario_regressions SOURCES fuzz_scenario.c fuzz_main.c LABELS unit
-            LIBS cpdriver ARGS ${CMAKE_CURRENT_SOURCE_DIR}/regressions ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+            LIBS cpdriver ARGS ${CMAKE_CURRENT_SOURCE_DIR}/regressions ${CMAKE_CURRENT_SOURCE_DIR}/corpus
+            TIMEOUT 120) # hangs were findings too
 
 # CP_FUZZ=ON (clang only): the libFuzzer binary fuzz_scenario. run-campaign.sh
 # configures such a build (it also passes -fsanitize=fuzzer-no-link so that
