@@ -408,6 +408,13 @@ static cp_status check_schema(builder *b)
     return CP_OK;
 }
 
+/* Most posts in one scene. The overlap check below is quadratic (1e4 posts:
+ * 5e7 pairs, a fraction of a second), and unbounded counts (1024 arrays of
+ * 1000 x 1000) would ask for 1e9 post records. With nx, ny <= 1000 and
+ * nx ny <= 1e4, "NAME.I.J" needs at most 6 digits and so fits CP_NAME_MAX
+ * for a name of up to CP_NAME_MAX - 9 characters (check_name). */
+#define CP_POSTS_MAX 10000
+
 /* ---- pass 2: section by section ----------------------------------------------------- */
 
 static int only_section(const cp_ini *ini, const char *type)
@@ -783,7 +790,9 @@ static cp_status build_posts(builder *b)
     int na = 0;
     for (int sec = 0; sec < ini->n_sections; sec++) {
         const char *t = ini->sections[sec].type;
-        if (strcmp(t, "post") == 0) total++;
+        if (strcmp(t, "post") == 0 && ++total > CP_POSTS_MAX)
+            return section_fail(b, sec, CP_ERR_PARAM, "is post number %d; the limit is %d posts",
+                                total, CP_POSTS_MAX);
         if (strcmp(t, "array") != 0) continue;
         if (na == 1024) return section_fail(b, sec, CP_ERR_PARAM, "more than 1024 arrays");
         cp_ini_entry *e = entry(b, sec, "count");
@@ -803,6 +812,9 @@ static cp_status build_posts(builder *b)
         counts[na][1] = (int)v[1];
         na++;
         total += (int)(v[0] * v[1]);
+        if (total > CP_POSTS_MAX)
+            return entry_fail(b, e, CP_ERR_PARAM, "brings the number of posts to %d; the limit is %d",
+                              total, CP_POSTS_MAX);
     }
     if (total == 0) return CP_OK; /* no posts: no IB */
     s->posts = calloc((size_t)total, sizeof *s->posts);
