@@ -512,6 +512,12 @@ static cp_status build_fluid(builder *b)
         CP_TRY(parse_q(b, edt, CP_Q_TIME, &s->dt));
         if (!(s->dt > 0)) return entry_fail(b, edt, CP_ERR_PARAM, "the time step must be > 0");
         s->tau = 0.5 + 3.0 * s->nu * s->dt / dx2;
+        /* each of nu, dt, dx is finite, but the product can overflow (nu =
+         * 1e308 m^2/s) and dx^2 underflow; inf would pass every margin below */
+        if (!isfinite(s->tau))
+            return entry_fail(b, edt, CP_ERR_PARAM,
+                              "tau = 1/2 + 3 nu dt/dx^2 overflows (nu = %g m^2/s, dx = %g m)",
+                              s->nu, s->dx);
         if (!(s->tau > 0.5))
             return entry_fail(b, edt, CP_ERR_UNSTABLE,
                               "tau = 1/2 + 3 nu dt/dx^2 = %.9g must exceed 1/2; raise nu or dt",
