@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
 /* ---- the schema: section types and their keys ------------------------------- */
 
@@ -613,6 +614,35 @@ static cp_status build_species(builder *b)
     return CP_OK;
 }
 
+/* Refuse a scene whose fields would not fit in this machine's physical
+ * memory, before anything is allocated: the D3Q19 lattice (cp_lbm_bytes)
+ * plus two cp_real arrays per species (concentration and its update). A
+ * scene that swaps runs orders of magnitude slower, and one beyond
+ * overcommit dies in the first touch with no message. */
+static cp_status check_memory(builder *b)
+{
+    const cp_scenario *s = b->s;
+    cp_lbm_params p;
+    cp_lbm_params_default(&p);
+    p.nx = s->n[0];
+    p.ny = s->n[1];
+    p.nz = s->n[2];
+    const double cells = (double)s->n[0] * s->n[1] * s->n[2];
+    const double lattice = (double)cp_lbm_bytes(&p);
+    const double species = 2.0 * s->n_species * cells * sizeof(cp_real);
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || page <= 0) return CP_OK; /* unknown here: the allocation will tell */
+    const double have = (double)pages * (double)page;
+    if (lattice + species <= have) return CP_OK;
+    return entry_fail(b, entry(b, only_section(b->ini, "domain"), "size"), CP_ERR_NOMEM,
+                      "%d x %d x %d cells need %.0f bytes (%.3g GiB: lattice %.3g GiB + %d species "
+                      "x 2 fields %.3g GiB), more than this machine's physical memory of %.0f "
+                      "bytes (%.3g GiB); coarsen dx or shrink the domain",
+                      s->n[0], s->n[1], s->n[2], lattice + species, (lattice + species) / 1073741824.0,
+                      lattice / 1073741824.0, s->n_species, species / 1073741824.0, have,
+                      have / 1073741824.0);
+}
+
 static cp_status species_ref(builder *b, cp_ini_entry *e, int *out)
 {
     const cp_scenario *s = b->s;
@@ -969,6 +999,7 @@ cp_status cp_scenario_create(const cp_ini *ini, cp_scenario **out, cp_msg *msg)
     if (st == CP_OK) st = build_domain(&b);
     if (st == CP_OK) st = build_fluid(&b);
     if (st == CP_OK) st = build_species(&b);
+    if (st == CP_OK) st = check_memory(&b);
     if (st == CP_OK) st = build_enzymes(&b);
     if (st == CP_OK) st = build_posts(&b);
     if (st == CP_OK) st = build_run(&b);
