@@ -243,7 +243,13 @@ static int split(const char *v, const char *seps, char parts[][96], int max)
                !((unsigned char)p[len] == 0xC3 && (unsigned char)p[len + 1] == 0x97 && strchr(seps, 'x')))
             len++;
         if (n == max) return -1;
-        snprintf(parts[n++], 96, "%.*s", (int)len, p);
+        /* without the blanks around a separator, so that messages quote
+         * '1e400 cells', not '1e400  cells' */
+        const char *q = p;
+        size_t ql = len;
+        while (ql && (*q == ' ' || *q == '\t')) q++, ql--;
+        while (ql && (q[ql - 1] == ' ' || q[ql - 1] == '\t')) ql--;
+        snprintf(parts[n++], 96, "%.*s", (int)ql, q);
         if (!p[len]) break;
         p += len + ((unsigned char)p[len] == 0xC3 ? 2 : 1);
     }
@@ -337,6 +343,9 @@ static cp_status check_schema(builder *b)
     const cp_ini *ini = b->ini;
     const char *types[N_SCHEMA];
     for (int i = 0; i < N_SCHEMA; i++) types[i] = schema[i].type;
+    if (ini->n_sections == 0)
+        return cp_fail(b->msg, CP_ERR_PARAM, "%s: no [section] in it: the file is empty or only "
+                       "comments; a scenario needs at least [domain], [fluid] and [run]", ini->file);
     for (int s = 0; s < ini->n_sections; s++) {
         const cp_ini_section *x = &ini->sections[s];
         int k = schema_find(x->type);

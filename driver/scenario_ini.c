@@ -280,6 +280,15 @@ static char *reader(char *str, int num, void *stream)
     str[content] = '\n';
     str[content + 1] = '\0';
     c->line_indented = content > 0 && (s[0] == ' ' || s[0] == '\t');
+    /* binary data would reach the messages (and the terminal) verbatim */
+    for (size_t i = 0; i < content; i++) {
+        unsigned char u = (unsigned char)s[i];
+        if ((u < 0x20 && u != '\t') || u == 0x7f) {
+            ctx_fail(c, CP_ERR_PARAM, "byte 0x%02x in column %zu is a control character; is "
+                     "this a scenario (text) file?", u, i + 1);
+            break;
+        }
+    }
     reader_header(c, s, content);
     return str;
 }
@@ -329,7 +338,17 @@ static void line_text(const char *text, int n, char *buf, size_t cap)
     if (!s) s = "";
     size_t len = strcspn(s, "\r\n");
     if (len > 60) len = 60;
-    snprintf(buf, cap, "%.*s", (int)len, s);
+    /* bytes outside printable ASCII as \xNN: a binary file's line must not
+     * reach the terminal raw */
+    size_t o = 0;
+    for (size_t i = 0; i < len && o + 5 < cap; i++) {
+        unsigned char u = (unsigned char)s[i];
+        if (u >= 0x20 && u < 0x7f)
+            buf[o++] = (char)u;
+        else
+            o += (size_t)snprintf(buf + o, cap - o, "\\x%02x", u);
+    }
+    if (cap) buf[o < cap ? o : cap - 1] = '\0';
 }
 
 cp_status cp_ini_read_string(const char *text, const char *name, cp_ini **out, cp_msg *msg)
@@ -339,10 +358,18 @@ cp_status cp_ini_read_string(const char *text, const char *name, cp_ini **out, c
     if (!ini) return cp_fail(msg, CP_ERR_NOMEM, "out of memory reading %s", name);
     reader_ctx c = {.ini = ini, .text = text ? text : "", .section = -1, .last_entry = -1,
                     .err = CP_OK, .msg = msg};
+    /* JSON is the likeliest other format; inih would read its ':' lines as keys */
+    size_t lead = strspn(c.text, " \t\r\n");
+    if (c.text[lead] == '{') {
+        cp_fail(msg, CP_ERR_PARAM, "%s: starts with '{': this looks like JSON; a scenario is an "
+                "INI file of '[section]' headers and 'key = value' lines", ini->file);
+        cp_ini_destroy(&ini);
+        return CP_ERR_PARAM;
+    }
     int r = ini_parse_stream(reader, &c, handler, &c);
     if (r == -2 && c.err == CP_OK) c.err = cp_fail(msg, CP_ERR_NOMEM, "out of memory reading %s", ini->file);
     if (r > 0 && (c.err == CP_OK || r < c.err_line)) {
-        char lt[64];
+        char lt[256];
         line_text(c.text, r, lt, sizeof lt);
         c.err = cp_fail(msg, CP_ERR_PARAM,
                         "%s:%d: cannot read '%s': expected 'key = value', '[section]' or a "
