@@ -6,6 +6,8 @@
 cp_add_test(NAME fuzz_scenario_regressions SOURCES fuzz_scenario.c fuzz_main.c LABELS unit
             LIBS cpdriver ARGS ${CMAKE_CURRENT_SOURCE_DIR}/regressions ${CMAKE_CURRENT_SOURCE_DIR}/corpus
             TIMEOUT 120) # hangs were findings too
+cp_add_test(NAME test_bad_input SOURCES test_bad_input.c LABELS unit LIBS cpdriver
+            ARGS ${CMAKE_CURRENT_SOURCE_DIR}/bad)
 
 # CP_FUZZ=ON (clang only): the libFuzzer binary fuzz_scenario. run-campaign.sh
 # configures such a build (it also passes -fsanitize=fuzzer-no-link so that
