@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # run-campaign.sh — a bounded libFuzzer campaign on the scenario reader.
 #
-#   tests/fuzz/run-campaign.sh [-t SECONDS] [-j WORKERS] [-o OUTDIR] [-c]
+#   tests/fuzz/run-campaign.sh [-t SECONDS] [-j WORKERS] [-o OUTDIR] [-c] [-- LIBFUZZER_FLAGS]
 #
 #   -t  wall time of the campaign in seconds (default 300)
 #   -j  parallel fuzzing processes (libFuzzer fork mode; default 1)
@@ -10,6 +10,7 @@
 #       crash, timeout and out-of-memory input), fuzz.log
 #   -c  afterwards, line coverage of driver/ over the grown corpus
 #       (clang source-based coverage, llvm-cov report)
+#   after --, flags for libFuzzer itself, e.g. -use_value_profile=1
 #
 # Builds build/fuzz-libfuzzer (clang, address+undefined sanitizers, CP_FUZZ=ON)
 # and prints executions, exec/s, coverage and the inputs found. Continues
@@ -25,9 +26,10 @@ while getopts "t:j:o:c" opt; do
     j) workers=$OPTARG ;;
     o) out=$OPTARG ;;
     c) cov=1 ;;
-    *) sed -n '2,16p' "$0"; exit 2 ;;
+    *) sed -n '2,17p' "$0"; exit 2 ;;
   esac
 done
+shift $((OPTIND - 1))
 command -v clang >/dev/null || { echo "clang not found (apt-get install clang)"; exit 1; }
 
 bld=build/fuzz-libfuzzer
@@ -42,7 +44,7 @@ cmake --build "$bld" --target fuzz_scenario -j2 >"$bld.build.log" 2>&1 ||
 mkdir -p "$out/corpus" "$out/crashes"
 log=$out/fuzz.log
 start=$(date -u +%FT%TZ)
-echo "campaign: $secs s, $workers worker(s), started $start on $(uname -n) ($(nproc) cpus), $(clang --version | head -1)"
+echo "campaign: $secs s, $workers worker(s), extra flags: ${*:-none}, started $start on $(uname -n) ($(nproc) cpus), $(clang --version | head -1)"
 # -timeout 5 s: a valid scene loads in well under a millisecond, so any input
 # that takes seconds is a hang. -rss_limit_mb / -malloc_limit_mb 2048: the
 # reader allocates kilobytes; a request for gigabytes is a finding.
@@ -52,7 +54,7 @@ ASAN_OPTIONS=abort_on_error=1:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   -dict=tests/fuzz/scenario.dict -max_total_time="$secs" -timeout=5 \
   -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=8192 \
   -fork="$workers" -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
-  -artifact_prefix="$out/crashes/" -print_final_stats=1 >"$log" 2>&1
+  -artifact_prefix="$out/crashes/" -print_final_stats=1 "$@" >"$log" 2>&1
 rc=$?
 set -e
 
