@@ -388,9 +388,11 @@ cp_status cp_ini_read_file(const char *path, cp_ini **out, cp_msg *msg)
     *out = NULL;
     FILE *f = fopen(path, "rb");
     if (!f) return cp_fail(msg, CP_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
-    /* Scenario files are small; a limit keeps a wrong path (a data file) from
-     * eating memory. */
-    const size_t limit = 4u << 20;
+    /* Scenario files are small (default.ini: 4 KB); a limit keeps a wrong
+     * path (a data file) from eating memory, and bounds the time: lookups of
+     * sections and keys are linear scans, so a pathological file costs the
+     * square of its size (256 KiB of [post] sections: 1.5 s; 4 MiB: minutes). */
+    const size_t limit = 256u << 10;
     char *buf = malloc(limit + 1);
     if (!buf) {
         fclose(f);
@@ -405,7 +407,7 @@ cp_status cp_ini_read_file(const char *path, cp_ini **out, cp_msg *msg)
     }
     if (n > limit) {
         free(buf);
-        return cp_fail(msg, CP_ERR_IO, "'%s' is larger than 4 MiB; is it a scenario file?", path);
+        return cp_fail(msg, CP_ERR_IO, "'%s' is larger than 256 KiB; is it a scenario file?", path);
     }
     if (memchr(buf, '\0', n)) {
         free(buf);

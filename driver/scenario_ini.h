@@ -11,7 +11,8 @@
  * comments on their own line starting with ';' or '#', inline comments
  * after " ;". A line that starts with white space continues the previous
  * value (inih's multi-line mode) and is reported as an error here, because
- * it is nearly always an accident. Lines are limited to 200 characters.
+ * it is nearly always an accident. Lines are limited to 200 characters,
+ * files (cp_ini_read_file) to 256 KiB.
  *
  * Override syntax (command line), applied after the file as if written in it:
  *   TYPE.KEY=VALUE           for an unnamed section:  run.duration=60s

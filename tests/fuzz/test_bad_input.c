@@ -7,6 +7,7 @@
 #include "scenario.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -54,6 +55,21 @@ static void test_not_ini(const char *dir)
     expect_file_error(dir, "empty.ini", CP_ERR_PARAM,
                       "empty.ini: no [section] in it: the file is empty or only comments; a scenario needs at "
                       "least [domain], [fluid] and [run]");
+    /* a big file is refused before it is parsed (parsing is quadratic in
+     * the worst case); 300 KiB of comments */
+    char big[] = "/tmp/cp_bad_input_XXXXXX";
+    int fd = mkstemp(big);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (cp_check(f != NULL, "temporary file for the size limit")) {
+        for (int i = 0; i < 300 * 1024 / 64; i++) fprintf(f, "; %061d\n", i);
+        fclose(f);
+        cp_msg m = {{0}};
+        cp_scenario *s = NULL;
+        cp_check_error(cp_scenario_load(big, NULL, 0, &s, &m), CP_ERR_IO, &m,
+                       "is larger than 256 KiB; is it a scenario file?", "300 KiB file");
+        cp_scenario_destroy(&s);
+        unlink(big);
+    }
     expect_error("only comments", "; nothing here\n# nor here\n\n", CP_ERR_PARAM, "bad.ini: no [section] in it");
     expect_error("empty string", "", CP_ERR_PARAM, "bad.ini: no [section] in it");
 }
