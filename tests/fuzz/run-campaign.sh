@@ -79,8 +79,10 @@ if [ "$cov" = 1 ]; then
   cb=build/fuzz-coverage
   CC=clang cmake -S . -B "$cb" -DCMAKE_BUILD_TYPE=Debug -DCP_NATIVE=OFF \
     -DCMAKE_C_FLAGS="-fprofile-instr-generate -fcoverage-mapping" \
-    -DCMAKE_EXE_LINKER_FLAGS="-fprofile-instr-generate" >"$cb.configure.log" 2>&1
-  cmake --build "$cb" --target fuzz_scenario_regressions -j2 >"$cb.build.log" 2>&1
+    -DCMAKE_EXE_LINKER_FLAGS="-fprofile-instr-generate" >"$cb.configure.log" 2>&1 ||
+    { cat "$cb.configure.log"; exit 1; }
+  cmake --build "$cb" --target fuzz_scenario_regressions -j2 >"$cb.build.log" 2>&1 ||
+    { cat "$cb.build.log"; exit 1; }
   LLVM_PROFILE_FILE="$out/cov.profraw" "$cb/tests/fuzz/fuzz_scenario_regressions" \
     "$out/corpus" tests/fuzz/corpus tests/fuzz/regressions >/dev/null 2>&1 || true
   llvm-profdata merge -o "$out/cov.profdata" "$out/cov.profraw"
