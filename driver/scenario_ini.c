@@ -283,6 +283,11 @@ static char *reader(char *str, int num, void *stream)
     /* binary data would reach the messages (and the terminal) verbatim */
     for (size_t i = 0; i < content; i++) {
         unsigned char u = (unsigned char)s[i];
+        if (u == '\r') { /* a CR before the end of the line: old Mac line ends */
+            ctx_fail(c, CP_ERR_PARAM, "carriage return in column %zu inside a line: the file has "
+                     "CR-only line ends; convert them to LF (tr '\\r' '\\n')", i + 1);
+            break;
+        }
         if ((u < 0x20 && u != '\t') || u == 0x7f) {
             ctx_fail(c, CP_ERR_PARAM, "byte 0x%02x in column %zu is a control character; is "
                      "this a scenario (text) file?", u, i + 1);

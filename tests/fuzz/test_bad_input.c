@@ -48,6 +48,9 @@ static void test_not_ini(const char *dir)
     expect_file_error(dir, "garbage.bin", CP_ERR_PARAM, "garbage.bin:1: cannot read '\\x89PNG': expected 'key = value'");
     expect_error("control bytes in a line", BASE "dx\x01\x02 = 3\n", CP_ERR_PARAM,
                  "bad.ini:10: byte 0x01 in column 3 is a control character; is this a scenario (text) file?");
+    expect_error("CR-only line ends", "[domain]\rsize = 40 x 40 x 10 cells\rdx = 100 um\r", CP_ERR_PARAM,
+                 "bad.ini:1: carriage return in column 9 inside a line: the file has CR-only line ends; "
+                 "convert them to LF (tr '\\r' '\\n')");
     expect_file_error(dir, "scenario.json", CP_ERR_PARAM,
                       "scenario.json: starts with '{': this looks like JSON; a scenario is an INI file");
     expect_error("one-line JSON", "  {\"domain\": {\"size\": \"4 mm x 4 mm x 1 mm\"}}", CP_ERR_PARAM,
