@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
 /* ---- the schema: section types and their keys ------------------------------- */
 
@@ -242,7 +243,13 @@ static int split(const char *v, const char *seps, char parts[][96], int max)
                !((unsigned char)p[len] == 0xC3 && (unsigned char)p[len + 1] == 0x97 && strchr(seps, 'x')))
             len++;
         if (n == max) return -1;
-        snprintf(parts[n++], 96, "%.*s", (int)len, p);
+        /* without the blanks around a separator, so that messages quote
+         * '1e400 cells', not '1e400  cells' */
+        const char *q = p;
+        size_t ql = len;
+        while (ql && (*q == ' ' || *q == '\t')) q++, ql--;
+        while (ql && (q[ql - 1] == ' ' || q[ql - 1] == '\t')) ql--;
+        snprintf(parts[n++], 96, "%.*s", (int)ql, q);
         if (!p[len]) break;
         p += len + ((unsigned char)p[len] == 0xC3 ? 2 : 1);
     }
@@ -336,6 +343,9 @@ static cp_status check_schema(builder *b)
     const cp_ini *ini = b->ini;
     const char *types[N_SCHEMA];
     for (int i = 0; i < N_SCHEMA; i++) types[i] = schema[i].type;
+    if (ini->n_sections == 0)
+        return cp_fail(b->msg, CP_ERR_PARAM, "%s: no [section] in it: the file is empty or only "
+                       "comments; a scenario needs at least [domain], [fluid] and [run]", ini->file);
     for (int s = 0; s < ini->n_sections; s++) {
         const cp_ini_section *x = &ini->sections[s];
         int k = schema_find(x->type);
@@ -408,6 +418,13 @@ static cp_status check_schema(builder *b)
     return CP_OK;
 }
 
+/* Most posts in one scene. The overlap check below is quadratic (1e4 posts:
+ * 5e7 pairs, a fraction of a second), and unbounded counts (1024 arrays of
+ * 1000 x 1000) would ask for 1e9 post records. With nx, ny <= 1000 and
+ * nx ny <= 1e4, "NAME.I.J" needs at most 6 digits and so fits CP_NAME_MAX
+ * for a name of up to CP_NAME_MAX - 9 characters (check_name). */
+#define CP_POSTS_MAX 10000
+
 /* ---- pass 2: section by section ----------------------------------------------------- */
 
 static int only_section(const cp_ini *ini, const char *type)
@@ -459,9 +476,14 @@ static cp_status build_domain(builder *b)
     for (int i = 0; i < 3; i++) {
         s->periodic[i] = per[i];
         double cells = s->size[i] / s->dx;
-        long n = lround(cells);
         if (!(s->size[i] > 0))
             return entry_fail(b, e, CP_ERR_PARAM, "L%c = %g m must be > 0", axis[i], s->size[i]);
+        /* before lround: beyond the range of long (or infinite, from "1e308 mm")
+         * its result is unspecified, and inf - n compares as "whole" */
+        if (!(cells <= 100000.5))
+            return entry_fail(b, e, CP_ERR_PARAM, "L%c = %g mm is %.4g cells of dx = %g um; the "
+                              "limit is 100000 per axis", axis[i], s->size[i] * 1e3, cells, s->dx * 1e6);
+        long n = lround(cells);
         if (fabs(cells - (double)n) > 1e-6 * fmax(1.0, cells))
             return entry_fail(b, e, CP_ERR_PARAM,
                               "L%c = %g mm is not a whole number of cells (%.6g x dx = %g um)",
@@ -500,6 +522,12 @@ static cp_status build_fluid(builder *b)
         CP_TRY(parse_q(b, edt, CP_Q_TIME, &s->dt));
         if (!(s->dt > 0)) return entry_fail(b, edt, CP_ERR_PARAM, "the time step must be > 0");
         s->tau = 0.5 + 3.0 * s->nu * s->dt / dx2;
+        /* each of nu, dt, dx is finite, but the product can overflow (nu =
+         * 1e308 m^2/s) and dx^2 underflow; inf would pass every margin below */
+        if (!isfinite(s->tau))
+            return entry_fail(b, edt, CP_ERR_PARAM,
+                              "tau = 1/2 + 3 nu dt/dx^2 overflows (nu = %g m^2/s, dx = %g m)",
+                              s->nu, s->dx);
         if (!(s->tau > 0.5))
             return entry_fail(b, edt, CP_ERR_UNSTABLE,
                               "tau = 1/2 + 3 nu dt/dx^2 = %.9g must exceed 1/2; raise nu or dt",
@@ -593,6 +621,35 @@ static cp_status build_species(builder *b)
             return entry_fail(b, ea, CP_ERR_PARAM, "C0 + amplitude < 0 gives negative concentrations");
     }
     return CP_OK;
+}
+
+/* Refuse a scene whose fields would not fit in this machine's physical
+ * memory, before anything is allocated: the D3Q19 lattice (cp_lbm_bytes)
+ * plus two cp_real arrays per species (concentration and its update). A
+ * scene that swaps runs orders of magnitude slower, and one beyond
+ * overcommit dies in the first touch with no message. */
+static cp_status check_memory(builder *b)
+{
+    const cp_scenario *s = b->s;
+    cp_lbm_params p;
+    cp_lbm_params_default(&p);
+    p.nx = s->n[0];
+    p.ny = s->n[1];
+    p.nz = s->n[2];
+    const double cells = (double)s->n[0] * s->n[1] * s->n[2];
+    const double lattice = (double)cp_lbm_bytes(&p);
+    const double species = 2.0 * s->n_species * cells * sizeof(cp_real);
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || page <= 0) return CP_OK; /* unknown here: the allocation will tell */
+    const double have = (double)pages * (double)page;
+    if (lattice + species <= have) return CP_OK;
+    return entry_fail(b, entry(b, only_section(b->ini, "domain"), "size"), CP_ERR_NOMEM,
+                      "%d x %d x %d cells need %.0f bytes (%.3g GiB: lattice %.3g GiB + %d species "
+                      "x 2 fields %.3g GiB), more than this machine's physical memory of %.0f "
+                      "bytes (%.3g GiB); coarsen dx or shrink the domain",
+                      s->n[0], s->n[1], s->n[2], lattice + species, (lattice + species) / 1073741824.0,
+                      lattice / 1073741824.0, s->n_species, species / 1073741824.0, have,
+                      have / 1073741824.0);
 }
 
 static cp_status species_ref(builder *b, cp_ini_entry *e, int *out)
@@ -778,7 +835,9 @@ static cp_status build_posts(builder *b)
     int na = 0;
     for (int sec = 0; sec < ini->n_sections; sec++) {
         const char *t = ini->sections[sec].type;
-        if (strcmp(t, "post") == 0) total++;
+        if (strcmp(t, "post") == 0 && ++total > CP_POSTS_MAX)
+            return section_fail(b, sec, CP_ERR_PARAM, "is post number %d; the limit is %d posts",
+                                total, CP_POSTS_MAX);
         if (strcmp(t, "array") != 0) continue;
         if (na == 1024) return section_fail(b, sec, CP_ERR_PARAM, "more than 1024 arrays");
         cp_ini_entry *e = entry(b, sec, "count");
@@ -798,6 +857,9 @@ static cp_status build_posts(builder *b)
         counts[na][1] = (int)v[1];
         na++;
         total += (int)(v[0] * v[1]);
+        if (total > CP_POSTS_MAX)
+            return entry_fail(b, e, CP_ERR_PARAM, "brings the number of posts to %d; the limit is %d",
+                              total, CP_POSTS_MAX);
     }
     if (total == 0) return CP_OK; /* no posts: no IB */
     s->posts = calloc((size_t)total, sizeof *s->posts);
@@ -876,10 +938,15 @@ static cp_status interval(builder *b, int sec, const char *key, double def, doub
     *steps = 0;
     if (*t < 0) return entry_fail(b, e, CP_ERR_PARAM, "must be >= 0 (0 = never)");
     if (*t == 0) return CP_OK;
-    /* rounded to whole steps; the derived list shows the step count */
-    *steps = lround(*t / b->s->dt);
     if (*t < b->s->dt)
         return entry_fail(b, e, CP_ERR_PARAM, "is shorter than the time step dt = %g s", b->s->dt);
+    /* lround is unspecified beyond the range of long (x86 gives LONG_MIN, a
+     * negative interval); same bound as the run's step count */
+    if (*t / b->s->dt > 9e15)
+        return entry_fail(b, e, CP_ERR_PARAM, "is %.4g time steps of dt = %g s; the limit is 9e15",
+                          *t / b->s->dt, b->s->dt);
+    /* rounded to whole steps; the derived list shows the step count */
+    *steps = lround(*t / b->s->dt);
     return CP_OK;
 }
 
@@ -941,6 +1008,7 @@ cp_status cp_scenario_create(const cp_ini *ini, cp_scenario **out, cp_msg *msg)
     if (st == CP_OK) st = build_domain(&b);
     if (st == CP_OK) st = build_fluid(&b);
     if (st == CP_OK) st = build_species(&b);
+    if (st == CP_OK) st = check_memory(&b);
     if (st == CP_OK) st = build_enzymes(&b);
     if (st == CP_OK) st = build_posts(&b);
     if (st == CP_OK) st = build_run(&b);

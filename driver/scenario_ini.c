@@ -280,6 +280,20 @@ static char *reader(char *str, int num, void *stream)
     str[content] = '\n';
     str[content + 1] = '\0';
     c->line_indented = content > 0 && (s[0] == ' ' || s[0] == '\t');
+    /* binary data would reach the messages (and the terminal) verbatim */
+    for (size_t i = 0; i < content; i++) {
+        unsigned char u = (unsigned char)s[i];
+        if (u == '\r') { /* a CR before the end of the line: old Mac line ends */
+            ctx_fail(c, CP_ERR_PARAM, "carriage return in column %zu inside a line: the file has "
+                     "CR-only line ends; convert them to LF (tr '\\r' '\\n')", i + 1);
+            break;
+        }
+        if ((u < 0x20 && u != '\t') || u == 0x7f) {
+            ctx_fail(c, CP_ERR_PARAM, "byte 0x%02x in column %zu is a control character; is "
+                     "this a scenario (text) file?", u, i + 1);
+            break;
+        }
+    }
     reader_header(c, s, content);
     return str;
 }
@@ -329,7 +343,17 @@ static void line_text(const char *text, int n, char *buf, size_t cap)
     if (!s) s = "";
     size_t len = strcspn(s, "\r\n");
     if (len > 60) len = 60;
-    snprintf(buf, cap, "%.*s", (int)len, s);
+    /* bytes outside printable ASCII as \xNN: a binary file's line must not
+     * reach the terminal raw */
+    size_t o = 0;
+    for (size_t i = 0; i < len && o + 5 < cap; i++) {
+        unsigned char u = (unsigned char)s[i];
+        if (u >= 0x20 && u < 0x7f)
+            buf[o++] = (char)u;
+        else
+            o += (size_t)snprintf(buf + o, cap - o, "\\x%02x", u);
+    }
+    if (cap) buf[o < cap ? o : cap - 1] = '\0';
 }
 
 cp_status cp_ini_read_string(const char *text, const char *name, cp_ini **out, cp_msg *msg)
@@ -339,10 +363,18 @@ cp_status cp_ini_read_string(const char *text, const char *name, cp_ini **out, c
     if (!ini) return cp_fail(msg, CP_ERR_NOMEM, "out of memory reading %s", name);
     reader_ctx c = {.ini = ini, .text = text ? text : "", .section = -1, .last_entry = -1,
                     .err = CP_OK, .msg = msg};
+    /* JSON is the likeliest other format; inih would read its ':' lines as keys */
+    size_t lead = strspn(c.text, " \t\r\n");
+    if (c.text[lead] == '{') {
+        cp_fail(msg, CP_ERR_PARAM, "%s: starts with '{': this looks like JSON; a scenario is an "
+                "INI file of '[section]' headers and 'key = value' lines", ini->file);
+        cp_ini_destroy(&ini);
+        return CP_ERR_PARAM;
+    }
     int r = ini_parse_stream(reader, &c, handler, &c);
     if (r == -2 && c.err == CP_OK) c.err = cp_fail(msg, CP_ERR_NOMEM, "out of memory reading %s", ini->file);
     if (r > 0 && (c.err == CP_OK || r < c.err_line)) {
-        char lt[64];
+        char lt[256];
         line_text(c.text, r, lt, sizeof lt);
         c.err = cp_fail(msg, CP_ERR_PARAM,
                         "%s:%d: cannot read '%s': expected 'key = value', '[section]' or a "
@@ -361,9 +393,11 @@ cp_status cp_ini_read_file(const char *path, cp_ini **out, cp_msg *msg)
     *out = NULL;
     FILE *f = fopen(path, "rb");
     if (!f) return cp_fail(msg, CP_ERR_IO, "cannot read '%s': %s", path, strerror(errno));
-    /* Scenario files are small; a limit keeps a wrong path (a data file) from
-     * eating memory. */
-    const size_t limit = 4u << 20;
+    /* Scenario files are small (default.ini: 4 KB); a limit keeps a wrong
+     * path (a data file) from eating memory, and bounds the time: lookups of
+     * sections and keys are linear scans, so a pathological file costs the
+     * square of its size (256 KiB of [post] sections: 1.5 s; 4 MiB: minutes). */
+    const size_t limit = 256u << 10;
     char *buf = malloc(limit + 1);
     if (!buf) {
         fclose(f);
@@ -378,7 +412,7 @@ cp_status cp_ini_read_file(const char *path, cp_ini **out, cp_msg *msg)
     }
     if (n > limit) {
         free(buf);
-        return cp_fail(msg, CP_ERR_IO, "'%s' is larger than 4 MiB; is it a scenario file?", path);
+        return cp_fail(msg, CP_ERR_IO, "'%s' is larger than 256 KiB; is it a scenario file?", path);
     }
     if (memchr(buf, '\0', n)) {
         free(buf);
