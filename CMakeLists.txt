@@ -72,7 +72,7 @@ target_link_libraries(cpkernels PUBLIC OpenMP::OpenMP_C m)
 # The sweeps copy rows of 40-64 values into an L1 buffer; as memcpy calls those
 # short copies cost more than the collision (measured: 17 % of a sweep).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/kernels/lbm.c PROPERTIES
-  COMPILE_OPTIONS "-fno-tree-loop-distribute-patterns")
+  COMPILE_OPTIONS "$<$<C_COMPILER_ID:GNU>:-fno-tree-loop-distribute-patterns>")
 # The FTCS sweep computes a face flux once and reuses it, or (threads beyond
 # its scratch) computes it on both sides; the two must agree bitwise, which
 # FMA contraction breaks (a*b+c fused on one side, not the other). The sweep

@@ -12,13 +12,6 @@ cp_add_test(NAME test_bad_input SOURCES test_bad_input.c LABELS unit LIBS cpdriv
 # CP_FUZZ=ON (clang only): the libFuzzer binary fuzz_scenario. run-campaign.sh
 # configures such a build (it also passes -fsanitize=fuzzer-no-link so that
 # the driver library carries coverage instrumentation).
-# The top level gives kernels/lbm.c a GCC-only option, which clang rejects;
-# the fuzz and coverage builds (clang) never run a sweep, so drop it there.
-# (Belongs in the top-level CMakeLists.txt, which this branch does not touch.)
-if(CMAKE_C_COMPILER_ID MATCHES "Clang")
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/kernels/lbm.c DIRECTORY ${CMAKE_SOURCE_DIR}
-                              PROPERTIES COMPILE_OPTIONS "")
-endif()
 
 option(CP_FUZZ "build the libFuzzer target tests/fuzz (clang)" OFF)
 if(CP_FUZZ)

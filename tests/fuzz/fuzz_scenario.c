@@ -69,7 +69,7 @@ static void check_scenario(const cp_scenario *s)
         contract(sp->D * s->dt / (s->dx * s->dx) <= 1.0 / 6.0, "diffusion number <= 1/6", sp->name);
     }
     for (int k = 0; k < s->n_enzymes; k++) {
-        const cp_enzyme *e = &s->enzymes[k];
+        const cp_scenario_enzyme *e = &s->enzymes[k];
         contract(e->reactant >= 0 && e->reactant < s->n_species, "enzyme reactant index", e->name);
         contract(e->product >= -1 && e->product < s->n_species && e->product != e->reactant,
                  "enzyme product index", e->name);
