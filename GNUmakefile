@@ -19,10 +19,14 @@ build: deps
 	@cmake -S . -B $(BUILD) -DCP_REAL=$(CP_REAL) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) >/dev/null
 	@cmake --build $(BUILD) -j$(JOBS)
 
-# The main job. (Until the scenario driver lands: the LBM benchmark on the
-# paper's 40 x 40 x 10 box.)
+# The main job: the default scenario (the paper's Fig. 1 scene, 1 h of
+# physical time, a few minutes on 2 cores); writes out/default.h5 (+ .xmf,
+# checkpoint) and its figures out/default_*.png.
+SCENARIO ?= driver/scenarios/default.ini
+OUT      ?= out/default
 run: build
-	$(BUILD)/bench --kernel 'lbm-*' --size 40x40x10,256x128x128 --threads 1,2
+	@mkdir -p $(dir $(OUT))
+	$(BUILD)/chemopost run $(SCENARIO) --output $(OUT)
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure $(CTEST_ARGS)
