@@ -742,6 +742,18 @@ static int cmd_run(int argc, char **argv)
     double done = (double)(cpl->step - step0);
     printf("done: %ld steps (t = %g s) in %.3f s wall (%.3f s total), %.1f MLUPS\n",
            (long)done, cpl->step * sc->dt, el, wall() - t_start, el > 0 ? done * cells / el / 1e6 : 0.0);
+    {
+        static const char *const names[CP_NPHASES] = {"IB+posts forces", "buoyancy", "enzymes",
+                                                      "LBM sweep", "FTCS", "bead update"};
+        double tot = 0;
+        for (int k = 0; k < CP_NPHASES; k++) tot += cpl->t_phase[k];
+        if (tot > 0) {
+            printf("phases (share of the step loop's %.1f s):", el);
+            for (int k = 0; k < CP_NPHASES; k++)
+                printf("%s %s %.1f %%", k ? "," : "", names[k], 100.0 * cpl->t_phase[k] / el);
+            printf(", rest (output, checks) %.1f %%\n", 100.0 * (el - tot) / el);
+        }
+    }
 
     analyse(&r, h5path);
     if (cp_output_close(&r.out, &m) != CP_OK) {

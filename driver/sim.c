@@ -39,6 +39,7 @@ cp_status cp_sim_params_make(const cp_scenario *s, cp_sim_params *p, cp_msg *msg
     /* numerics */
     cp_coupled_params_default(&p->cp);
     p->cp.k_chem = s->chemistry_every > 0 ? s->chemistry_every : 1;
+    p->cp.timing = 1; /* per-phase wall time, printed at the end (6 clock reads a step) */
     p->cp.k_ib = 1;
 
     /* lattice */
