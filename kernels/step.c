@@ -147,7 +147,8 @@ cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
         s->cbead = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(double));
         s->rbead = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(double));
         s->enz_of_bead = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(int));
-        if (!s->cbead || !s->rbead || !s->enz_of_bead) {
+        s->prev = cp_alloc((size_t)(nb > 0 ? 3 * nb : 3) * sizeof(double));
+        if (!s->cbead || !s->rbead || !s->enz_of_bead || !s->prev) {
             cp_coupled_destroy(&s);
             return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate bead scratch");
         }
@@ -179,6 +180,7 @@ void cp_coupled_destroy(cp_coupled **sp)
     cp_free(s->cbead);
     cp_free(s->rbead);
     cp_free(s->enz_of_bead);
+    cp_free(s->prev);
     cp_free(s);
     *sp = NULL;
 }
@@ -325,16 +327,28 @@ void cp_coupled_step(cp_coupled *s)
     if (do_ib && !s->freeze_posts) {
         cp_posts *ps = s->posts;
         cp_ib_interp_vec(s->ib, l->ux, l->uy, l->uz, ps->ux, ps->uy, ps->uz);
+#pragma omp for schedule(static)
+        for (long b = 0; b < ps->nbeads; b++) {
+            s->prev[3 * b] = ps->x[b];
+            s->prev[3 * b + 1] = ps->y[b];
+            s->prev[3 * b + 2] = ps->z[b];
+        }
         cp_posts_advance(ps);
         cp_status st = cp_ib_set_positions(s->ib, ps->nbeads, ps->x, ps->y, ps->z);
         if (st != CP_OK) {
 #pragma omp single
             if (s->status == CP_OK) {
+                long b = 0;
+                while (b < ps->nbeads - 1 &&
+                       isfinite(ps->x[b]) && isfinite(ps->y[b]) && isfinite(ps->z[b]))
+                    b++;
                 s->status = st;
                 cp_fail(&s->msg, st,
-                        "step %ld: a bead position is not finite (the posts "
-                        "blew up); lower the time step",
-                        n);
+                        "step %ld: bead %ld of post %d, last at cell (%d, %d, %d), moved "
+                        "to a non-finite position (the posts blew up); lower the time "
+                        "step or the forcing",
+                        n, b, ps->post_of[b], (int)floor(s->prev[3 * b]),
+                        (int)floor(s->prev[3 * b + 1]), (int)floor(s->prev[3 * b + 2]));
             }
         }
         tick(s, CP_PHASE_BEADS, &t0);

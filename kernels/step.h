@@ -83,6 +83,8 @@ typedef struct cp_coupled {
     double *cbead;    /* concentration interpolated at beads              */
     double *rbead;    /* reaction rate per bead                           */
     int *enz_of_bead; /* enzyme index per bead, -1 if none                */
+    double *prev;     /* 3 x nbeads: positions before the last bead update, so
+                         a blow-up can be reported with the cell it came from */
     int has_product[CP_ARD_MAX_SPECIES];
     /* running totals of the reactions (amount, fixed order) */
     double consumed[CP_ARD_MAX_SPECIES];
