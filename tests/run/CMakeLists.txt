@@ -10,4 +10,9 @@ if(TARGET chemopost AND CP_PYTHON)
                      --work ${CMAKE_CURRENT_BINARY_DIR}/work_${case} ${case})
     set_tests_properties(run_${case} PROPERTIES LABELS unit TIMEOUT 120)
   endforeach()
+  # The program's early error exits (bad option, unwritable folder, blow-up)
+  # return without freeing the scenario and buffers they hold; the OS frees
+  # them at exit, but LeakSanitizer would turn exit codes 2/3/4 into 1. Known
+  # and noted (issue 9); the successful paths are leak-checked by the others.
+  set_tests_properties(run_errors PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
