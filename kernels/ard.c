@@ -45,18 +45,9 @@ void cp_ard_params_default(cp_ard_params *p)
     p->dt = 1.0;
 }
 
-/* Rows [r0, r1) of thread t of nt: the LBM's partition (lbm.c), so a thread
- * reads the velocities it wrote in the sweep and first-touched. */
-static void thread_rows(size_t nrows, size_t *r0, size_t *r1)
-{
-    int t = 0, nt = 1;
-#ifdef _OPENMP
-    t = omp_get_thread_num();
-    nt = omp_get_num_threads();
-#endif
-    *r0 = nrows * (size_t)t / (size_t)nt;
-    *r1 = nrows * (size_t)(t + 1) / (size_t)nt;
-}
+/* Rows [r0, r1) of this thread: the LBM's partition (cp_team_rows), so a
+ * thread reads the velocities it wrote in the sweep and first-touched. */
+#define thread_rows cp_team_rows
 
 /* Neighbour index of v on an axis of n cells; -1 behind a wall. */
 static inline int neighbour(int v, int n, int periodic)

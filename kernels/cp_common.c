@@ -44,6 +44,29 @@ void cp_free(void *p) { free(p); }
 #if defined(__SSE2__)
 #include <xmmintrin.h>
 #endif
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+void cp_team_rows(size_t n, size_t *r0, size_t *r1)
+{
+    int t = 0, nt = 1;
+#ifdef _OPENMP
+    t = omp_get_thread_num();
+    nt = omp_get_num_threads();
+#endif
+    *r0 = n * (size_t)t / (size_t)nt;
+    *r1 = n * (size_t)(t + 1) / (size_t)nt;
+}
+
+void cp_team_barrier(void)
+{
+#ifdef _OPENMP
+    if (omp_in_parallel()) {
+#pragma omp barrier
+    }
+#endif
+}
 
 int cp_fp_flush_denormals(void)
 {

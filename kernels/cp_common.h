@@ -69,6 +69,15 @@ void cp_free(void *p);
 
 
 
+/* The row partition every kernel shares: thread t of the current team of nt
+ * gets rows [n t / nt, n (t+1) / nt) (all n rows outside a parallel region).
+ * The sweeps, the FTCS update and first touch all use it, so a thread works
+ * on the memory it touched first and reads the velocities it wrote. */
+void cp_team_rows(size_t n, size_t *r0, size_t *r1);
+
+/* A barrier of the current team, a no-op outside a parallel region. */
+void cp_team_barrier(void);
+
 /* Flush subnormal results to zero and treat subnormal inputs as zero in the
  * calling thread (x86 MXCSR FTZ/DAZ; no-op elsewhere). This problem is nearly
  * quiescent, so non-equilibrium parts decay into the subnormal range where

@@ -39,27 +39,10 @@ size_t cp_lbm_bytes(const cp_lbm_params *p)
     return b > (double)SIZE_MAX ? SIZE_MAX : (size_t)b;
 }
 
-/* Partition of rows (y, z) among the threads of the current team: thread t of
- * nt gets rows [r0, r1). Sweeps, moments and first touch all use it. */
+/* Rows (y, z) of this thread (cp_team_rows): sweeps, moments, first touch. */
 static void thread_rows(const cp_lbm *l, size_t *r0, size_t *r1)
 {
-    size_t nrows = (size_t)l->ny * l->nz;
-    int t = 0, nt = 1;
-#ifdef _OPENMP
-    t = omp_get_thread_num();
-    nt = omp_get_num_threads();
-#endif
-    *r0 = nrows * (size_t)t / (size_t)nt;
-    *r1 = nrows * (size_t)(t + 1) / (size_t)nt;
-}
-
-static void team_barrier(void)
-{
-#ifdef _OPENMP
-    if (omp_in_parallel()) {
-#pragma omp barrier
-    }
-#endif
+    cp_team_rows((size_t)l->ny * l->nz, r0, r1);
 }
 
 cp_status cp_lbm_create(cp_lbm **out, const cp_lbm_params *p, cp_msg *msg)
@@ -426,7 +409,7 @@ void cp_lbm_sweep(cp_lbm *l, int parity, int store_moments)
             sweep_odd_00, sweep_odd_01, sweep_odd_10, sweep_odd_11};
         odd[k](l, r0, r1);
     }
-    team_barrier();
+    cp_team_barrier();
 }
 
 void cp_lbm_sweep_stream_only(cp_lbm *l, int parity)
@@ -437,7 +420,7 @@ void cp_lbm_sweep_stream_only(cp_lbm *l, int parity)
         sweep_even_range(l, r0 * (size_t)l->nx, r1 * (size_t)l->nx, 0, 0, 0);
     else
         sweep_odd_rows(l, r0, r1, 0, 0, 0);
-    team_barrier();
+    cp_team_barrier();
 }
 
 void cp_lbm_run(cp_lbm *l, long nsteps, int store_moments)
@@ -493,7 +476,7 @@ void cp_lbm_compute_moments(cp_lbm *l)
         l->uy[c] = (cp_real)((j[1] + 0.5 * F[1]) / rho);
         l->uz[c] = (cp_real)((j[2] + 0.5 * F[2]) / rho);
     }
-    team_barrier();
+    cp_team_barrier();
 }
 
 double cp_lbm_mass(const cp_lbm *l)

@@ -36,27 +36,6 @@ static void tick(cp_coupled *s, int k, double *t0)
     *t0 = t;
 }
 
-/* The LBM's row partition (lbm.c), so each thread zeroes what it sweeps. */
-static void my_rows(size_t nrows, size_t *r0, size_t *r1)
-{
-    int t = 0, nt = 1;
-#ifdef _OPENMP
-    t = omp_get_thread_num();
-    nt = omp_get_num_threads();
-#endif
-    *r0 = nrows * (size_t)t / (size_t)nt;
-    *r1 = nrows * (size_t)(t + 1) / (size_t)nt;
-}
-
-static void barrier(void)
-{
-#ifdef _OPENMP
-    if (omp_in_parallel()) {
-#pragma omp barrier
-    }
-#endif
-}
-
 cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
                             cp_lbm *lbm, cp_posts *posts, cp_ib *ib,
                             cp_ard *ard, int nenz, const cp_enzyme *enz,
@@ -191,7 +170,7 @@ void cp_coupled_destroy(cp_coupled **sp)
 static void zero_force(cp_lbm *l)
 {
     size_t r0, r1;
-    my_rows((size_t)l->ny * l->nz, &r0, &r1);
+    cp_team_rows((size_t)l->ny * l->nz, &r0, &r1);
     size_t c0 = r0 * l->nx, n = (r1 - r0) * l->nx;
     const double *b = l->body_force;
     if (b[0] == 0 && b[1] == 0 && b[2] == 0) {
@@ -205,18 +184,18 @@ static void zero_force(cp_lbm *l)
             l->fz[c] = (cp_real)b[2];
         }
     }
-    barrier();
+    cp_team_barrier();
 }
 
 /* Zero the source fields of the species the enzymes touch. */
 static void zero_sources(cp_ard *a)
 {
     size_t r0, r1;
-    my_rows(a->nrows, &r0, &r1);
+    cp_team_rows(a->nrows, &r0, &r1);
     size_t c0 = r0 * a->nx, n = (r1 - r0) * a->nx;
     for (int j = 0; j < a->nspecies; j++)
         if (a->src[j]) memset(a->src[j] + c0, 0, n * sizeof(cp_real));
-    barrier();
+    cp_team_barrier();
 }
 
 /* (The IB, posts and FTCS kernels called below end with a barrier of their
@@ -270,7 +249,7 @@ static void balance_products(cp_coupled *s)
         int r = s->enz[e].reactant, p = s->enz[e].product;
         if (p < 0) continue;
         size_t r0, r1;
-        my_rows(a->nrows, &r0, &r1);
+        cp_team_rows(a->nrows, &r0, &r1);
         for (size_t c = r0 * a->nx; c < r1 * a->nx; c++) {
             /* src_p = requested production, src_r = applied (negative) sink */
             double excess = (double)a->src[p][c] + (double)a->src[r][c];
@@ -280,7 +259,7 @@ static void balance_products(cp_coupled *s)
                 a->src[p][c] = (cp_real)((double)a->src[p][c] - excess);
             }
         }
-        barrier();
+        cp_team_barrier();
     }
 }
 
