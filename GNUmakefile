@@ -1,6 +1,7 @@
 # A thin layer over CMake: `make run` and `make test` are the two commands of
 # README.md. Variables: CP_REAL=double|float, BUILD_TYPE=Release|Asan|Debug,
-# BUILD=<folder>, JOBS=<n>.
+# BUILD=<folder>, JOBS=<n>; for run: SCENARIO=<ini>, OUT=<prefix>,
+# RUN_ARGS="--set run.duration=10min ...".
 CP_REAL    ?= double
 BUILD_TYPE ?= Release
 BUILD      ?= build/$(CP_REAL)$(if $(filter-out Release,$(BUILD_TYPE)),-$(BUILD_TYPE))
@@ -24,9 +25,10 @@ build: deps
 # checkpoint) and its figures out/default_*.png.
 SCENARIO ?= driver/scenarios/default.ini
 OUT      ?= out/default
+RUN_ARGS ?=
 run: build
 	@mkdir -p $(dir $(OUT))
-	$(BUILD)/chemopost run $(SCENARIO) --output $(OUT)
+	$(BUILD)/chemopost run $(SCENARIO) --output $(OUT) $(RUN_ARGS)
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure $(CTEST_ARGS)
