@@ -20,7 +20,9 @@
 
 #include "analysis.h"
 #include "checkpoint.h"
+#include "flowfield.h"
 #include "output.h"
+#include "rft.h"
 #include "scenario.h"
 #include "sim.h"
 
@@ -56,6 +58,12 @@ static void usage(FILE *f)
         "                [--output PREFIX] [--threads N] [--no-plot] [--quiet]\n"
         "      run the scenario: PREFIX.h5 (+ PREFIX.xmf) run file, PREFIX.ckpt checkpoints,\n"
         "      spectrum and mode class of each passive post, then the figures\n"
+        "  chemopost rft SCENARIO.ini --flow RUN.h5 [--snapshot N|last] [--post NAME]\n"
+        "                [--set SECTION.KEY=VALUE]... [--output PREFIX] [--no-plot]\n"
+        "      elasto-hydrodynamic theory (RFT filament, paper Sec. III C) of one passive post\n"
+        "      in the frozen flow of snapshot N (default: the last) of RUN.h5, for the\n"
+        "      scenario's duration: PREFIX.h5 (default [run] output + _rft) in the run-file\n"
+        "      layout, the tip-height spectrum, the figures\n"
         "  chemopost plot RUN.h5 [ARGS...]\n"
         "      draw the figures of a run file (" PYTHON " driver/plot/chemopost_plot.py)\n"
         "\n"
@@ -433,25 +441,26 @@ static double *read_column(cp_output *out, const char *name, long n)
     return v;
 }
 
-static void analyse(run_ctx *r, const char *h5path)
+/* Spectrum and class of each passive post (only >= 0: that post only) from the
+ * time series of out; printed and stored as /analysis/NAME attributes. */
+static void analyse(const cp_scenario *sc, cp_output *out, const char *h5path, int only)
 {
-    const cp_scenario *sc = r->sc;
-    long n = cp_output_rows(r->out);
+    long n = cp_output_rows(out);
     int any = 0;
-    for (int p = 0; p < sc->n_posts; p++) any |= sc->posts[p].enzyme < 0;
+    for (int p = 0; p < sc->n_posts; p++) any |= sc->posts[p].enzyme < 0 && (only < 0 || p == only);
     if (!any) return;
-    double *t = read_column(r->out, "time", n);
+    double *t = read_column(out, "time", n);
     printf("analysis (transient %g s, %ld samples every %g s):\n", sc->transient, n,
            sc->output_interval);
     for (int p = 0; p < sc->n_posts; p++) {
         const cp_post *q = &sc->posts[p];
-        if (q->enzyme >= 0) continue;
+        if (q->enzyme >= 0 || (only >= 0 && p != only)) continue;
         char b[3][CP_NAME_MAX + 32];
         double *xyz[3];
         const char *ax[3] = {"tip_x", "tip_y", "tip_z"};
         for (int a = 0; a < 3; a++) {
             snprintf(b[a], sizeof b[a], "post.%s.%s", q->name, ax[a]);
-            xyz[a] = read_column(r->out, b[a], n);
+            xyz[a] = read_column(out, b[a], n);
         }
         char grp[CP_NAME_MAX + 16];
         snprintf(grp, sizeof grp, "analysis/%s", q->name);
@@ -472,8 +481,8 @@ static void analyse(run_ctx *r, const char *h5path)
             cp_status s2 = cp_classify_post(&ts, NULL, &pc, &m);
             if (s2 != CP_OK) {
                 printf("  post %s: not classified: %s\n", q->name, m.text);
-                cp_output_attr_str(r->out, grp, "label", "none", NULL);
-                cp_output_attr_str(r->out, grp, "reason", m.text, NULL);
+                cp_output_attr_str(out, grp, "label", "none", NULL);
+                cp_output_attr_str(out, grp, "reason", m.text, NULL);
             } else {
                 double f = s1 == CP_OK && spec.has_peak ? spec.f_peak : NAN;
                 double res = s1 == CP_OK ? spec.resolution : pc.m.resolution;
@@ -493,18 +502,18 @@ static void analyse(run_ctx *r, const char *h5path)
                     {"wall_gap_end", mm->wall_gap_end}, {"drift_end", mm->drift_end},
                     {"bend_end", mm->bend_end}, {"lateral_amp", mm->lateral_amp},
                     {"transient_s", sc->transient}};
-                cp_output_attr_str(r->out, grp, "label", cp_mode_name(pc.mode), NULL);
-                cp_output_attr_str(r->out, grp, "rule", pc.rule, NULL);
-                cp_output_attr_str(r->out, grp, "reason", pc.reason, NULL);
+                cp_output_attr_str(out, grp, "label", cp_mode_name(pc.mode), NULL);
+                cp_output_attr_str(out, grp, "rule", pc.rule, NULL);
+                cp_output_attr_str(out, grp, "reason", pc.reason, NULL);
                 for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
-                    cp_output_attr_f64(r->out, grp, a[i].k, a[i].v, NULL);
+                    cp_output_attr_f64(out, grp, a[i].k, a[i].v, NULL);
             }
             cp_spectrum_release(&spec);
         }
         for (int a = 0; a < 3; a++) free(xyz[a]);
     }
     free(t);
-    cp_output_flush(r->out, NULL);
+    cp_output_flush(out, NULL);
 }
 
 static int io_fail(run_ctx *r, const cp_msg *m)
@@ -755,7 +764,7 @@ static int cmd_run(int argc, char **argv)
         }
     }
 
-    analyse(&r, h5path);
+    analyse(sc, r.out, h5path, -1);
     if (cp_output_close(&r.out, &m) != CP_OK) {
         fprintf(stderr, "chemopost: I/O error: %s\n", m.text);
         return EXIT_IO;
@@ -792,6 +801,346 @@ static int cmd_run(int argc, char **argv)
     return rc;
 }
 
+/* ---- rft: the elasto-hydrodynamic theory in a simulated flow (paper III C) --- */
+/* The scenario text as run: the file, then the overrides as comment lines.
+ * *overrides gets the overrides, one a line. NULL + errno if unreadable. */
+static char *scenario_text(const opts *o, char **overrides)
+{
+    char *text = read_text(o->scenario);
+    if (!text) return NULL;
+    size_t tl = strlen(text) + 64;
+    for (int i = 0; i < o->nsets; i++) tl += strlen(o->sets[i]) + 8;
+    char *h = malloc(tl), *ov = malloc(tl);
+    if (!h || !ov) {
+        free(text);
+        free(h);
+        free(ov);
+        errno = ENOMEM;
+        return NULL;
+    }
+    strcpy(h, text);
+    free(text);
+    ov[0] = 0;
+    if (o->nsets) strcat(h, "\n; command-line overrides (--set):\n");
+    for (int i = 0; i < o->nsets; i++) {
+        strcat(h, "; ");
+        strcat(h, o->sets[i]);
+        strcat(h, "\n");
+        strcat(ov, o->sets[i]);
+        if (i + 1 < o->nsets) strcat(ov, "\n");
+    }
+    *overrides = ov;
+    return h;
+}
+
+#define RFT_POINTS 41
+
+static int cmd_rft(int argc, char **argv)
+{
+    /* the rft options first; the rest (scenario, --set, --output, --no-plot,
+     * --quiet) as for run */
+    const char *flow = NULL, *post_name = NULL;
+    long snapshot = -1;
+    char **rest = calloc((size_t)argc + 1, sizeof *rest);
+    int nrest = 0;
+    if (!rest) return EXIT_BAD_INPUT;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        int is_flow = strcmp(a, "--flow") == 0, is_snap = strcmp(a, "--snapshot") == 0,
+            is_post = strcmp(a, "--post") == 0;
+        if (is_flow || is_snap || is_post) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "chemopost rft: option %s needs a value (see chemopost --help)\n", a);
+                return EXIT_USAGE;
+            }
+            const char *v = argv[++i];
+            if (is_flow) flow = v;
+            else if (is_post) post_name = v;
+            else if (strcmp(v, "last") == 0) snapshot = -1;
+            else {
+                char *end;
+                long s = strtol(v, &end, 10);
+                if (!*v || *end || s < 0) {
+                    fprintf(stderr, "chemopost rft: --snapshot '%s' must be a snapshot number "
+                            "(0, 1, ...) or 'last'\n", v);
+                    return EXIT_USAGE;
+                }
+                snapshot = s;
+            }
+        } else if (strcmp(a, "--restart") == 0 || strcmp(a, "--threads") == 0) {
+            fprintf(stderr, "chemopost rft: option %s is for chemopost run only\n", a);
+            return EXIT_USAGE;
+        } else {
+            rest[nrest++] = argv[i];
+        }
+    }
+    opts o;
+    int rc = parse_opts(nrest, rest, 1, &o);
+    if (rc) return rc;
+    if (!flow) {
+        fprintf(stderr, "chemopost rft: no flow given: --flow RUN.h5 (a chemopost run file with "
+                "snapshots)\n");
+        return EXIT_USAGE;
+    }
+    cp_scenario *sc = NULL;
+    cp_derived_list dl;
+    if ((rc = load(&o, &sc, &dl))) return rc;
+    cp_msg m;
+
+    /* the post */
+    int ip = -1;
+    if (post_name) {
+        ip = cp_scenario_find_post(sc, post_name);
+        if (ip < 0) {
+            fprintf(stderr, "chemopost rft: %s: no post '%s' (posts:", o.scenario, post_name);
+            for (int p = 0; p < sc->n_posts; p++) fprintf(stderr, " %s", sc->posts[p].name);
+            fprintf(stderr, "%s)\n", sc->n_posts ? "" : " none");
+            return EXIT_BAD_INPUT;
+        }
+    } else {
+        for (int p = 0; p < sc->n_posts && ip < 0; p++)
+            if (sc->posts[p].enzyme < 0) ip = p;
+        if (ip < 0) {
+            fprintf(stderr, "chemopost rft: %s has no uncoated (passive) post: name one with "
+                    "--post NAME\n", o.scenario);
+            return EXIT_BAD_INPUT;
+        }
+    }
+    const cp_post *q = &sc->posts[ip];
+    if (q->enzyme >= 0)
+        printf("note: post %s is coated (%s); the theory treats it as passive\n", q->name,
+               sc->enzymes[q->enzyme].name);
+
+    /* the flow */
+    cp_flowfield ff;
+    cp_status st = cp_flowfield_read(flow, snapshot, &ff, &m);
+    if (st != CP_OK) {
+        fprintf(stderr, "chemopost rft: %s\n", m.text);
+        return st == CP_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+    }
+    printf("flow: %s snapshot %06ld of %ld (t = %g s, step %ld), %d x %d x %d cells of %g m, "
+           "|u|max = %.4g m/s\n", flow, ff.snapshot, ff.n_snapshots, ff.time, ff.step, ff.n[0],
+           ff.n[1], ff.n[2], ff.dx, ff.u_max);
+    for (int a = 0; a < 3; a++)
+        if (fabs(ff.n[a] * ff.dx - sc->size[a]) > 1e-9 * sc->size[a]) {
+            printf("note: the flow's chamber (%g x %g x %g m) differs from the scenario's "
+                   "(%g x %g x %g m)\n", ff.n[0] * ff.dx, ff.n[1] * ff.dx, ff.n[2] * ff.dx,
+                   sc->size[0], sc->size[1], sc->size[2]);
+            break;
+        }
+    double box_hi[3];
+    for (int a = 0; a < 3; a++) box_hi[a] = ff.origin[a] + ff.n[a] * ff.dx;
+    if (!(q->x > ff.origin[0] && q->x < box_hi[0] && q->y > ff.origin[1] && q->y < box_hi[1])) {
+        fprintf(stderr, "chemopost rft: post %s anchored at (%g, %g) m lies outside the flow's "
+                "chamber [%g, %g] x [%g, %g] m\n", q->name, q->x, q->y, ff.origin[0], box_hi[0],
+                ff.origin[1], box_hi[1]);
+        cp_flowfield_free(&ff);
+        return EXIT_BAD_INPUT;
+    }
+    cp_rft_grid grid = {ff.n[0], ff.n[1], ff.n[2], ff.dx,
+                        {ff.origin[0], ff.origin[1], ff.origin[2]},
+                        ff.ux, ff.uy, ff.uz, NULL, NULL, NULL};
+    if (cp_rft_grid_check(&grid, &m) != CP_OK) {
+        fprintf(stderr, "chemopost rft: %s: %s\n", flow, m.text);
+        cp_flowfield_free(&ff);
+        return EXIT_IO;
+    }
+
+    /* the filament: clamped at the floor below the post's anchor */
+    const double L = q->length, B = q->kappa_b, eta = sc->rho0 * sc->nu, eps = q->radius / L;
+    cp_rft_params p;
+    cp_rft_params_default(&p);
+    p.n = RFT_POINTS;
+    if (cp_rft_params_si(&p, L, B, eta, eps, &m) != CP_OK) {
+        fprintf(stderr, "chemopost rft: post %s: %s\n", q->name, m.text);
+        cp_flowfield_free(&ff);
+        return EXIT_BAD_INPUT;
+    }
+    p.anchor[0] = q->x;
+    p.anchor[1] = q->y;
+    p.anchor[2] = ff.origin[2];
+    p.flow = cp_rft_flow_grid;
+    p.flow_ctx = &grid;
+    /* dt: the solver's default (dt_max / 2), reduced to U_max dt <= 0.1 ds
+     * (RFT.md: keeps the length to 1e-4), then to a whole fraction of the
+     * output interval so that rows fall on the simulation's times */
+    const double ds = L / (p.n - 1), out_int = (double)sc->output_every * sc->dt;
+    double dt0 = cp_rft_dt_max(&p) / 2;
+    const char *dt_why = "dt_max / 2";
+    if (ff.u_max > 0 && 0.1 * ds / ff.u_max < dt0) {
+        dt0 = 0.1 * ds / ff.u_max;
+        dt_why = "U_max dt = 0.1 ds";
+    }
+    long nsub = (long)ceil(out_int / dt0 * (1 - 1e-12));
+    if (nsub < 1) nsub = 1;
+    p.dt = out_int / nsub;
+    cp_rft *rf = NULL;
+    if ((st = cp_rft_create(&rf, &p, &m)) != CP_OK) {
+        fprintf(stderr, "chemopost rft: post %s: %s\n", q->name, m.text);
+        cp_flowfield_free(&ff);
+        return EXIT_BAD_INPUT;
+    }
+    const double M0 = p.mobility, t_el = cp_rft_elastic_time(&p);
+    const long rows = sc->steps / sc->output_every + 1;
+    const double duration = (double)sc->steps * sc->dt;
+    printf("post %s: anchor (%g, %g, %g) m, L = %g m, a = %g m (eps = %.4g), B = %g N m^2, "
+           "eta = %g Pa s\n  M0 = %.4g m/(N s), zeta = %g, elastic time L^4/(M0 B) = %.4g s, "
+           "eta~ = L^3 U_max/(M0 B) = %.4g\n  %d points, dt = %.4g s (%ld per output interval of "
+           "%g s; limit %.4g s from %s; dt_max = %.4g s), %ld rows over %g s\n",
+           q->name, p.anchor[0], p.anchor[1], p.anchor[2], L, q->radius, eps, B, eta, M0, p.zeta,
+           t_el, L * L * L * ff.u_max / (M0 * B), p.n, p.dt, nsub, out_int, dt0, dt_why,
+           cp_rft_dt_max(&p), rows, duration);
+
+    /* the output: same layout as a run, one post of n points */
+    const char *prefix0 = o.output ? o.output : sc->output;
+    size_t pl = strlen(prefix0) + 16;
+    char *h5path = malloc(pl);
+    snprintf(h5path, pl, o.output ? "%s.h5" : "%s_rft.h5", prefix0);
+    if (cp_output_check_writable(h5path, &m) != CP_OK) {
+        fprintf(stderr, "chemopost rft: output '%s': %s\n", h5path, m.text);
+        return EXIT_IO;
+    }
+    char *overrides = NULL;
+    char *text = scenario_text(&o, &overrides);
+    if (!text) {
+        fprintf(stderr, "chemopost rft: cannot read '%s': %s\n", o.scenario, strerror(errno));
+        return EXIT_BAD_INPUT;
+    }
+    const int np = p.n;
+    double *radius = malloc((size_t)np * sizeof *radius);
+    double *pos = malloc((size_t)(3 * np) * sizeof *pos);
+    if (!radius || !pos) {
+        fprintf(stderr, "chemopost rft: out of memory\n");
+        return EXIT_BAD_INPUT;
+    }
+    for (int i = 0; i < np; i++) radius[i] = q->radius;
+    const char *pnames[1] = {q->name};
+    cp_output_info info = {0};
+    info.scenario_text = text;
+    info.scenario_source = o.scenario;
+    info.params = dl.items;
+    info.n_params = dl.n;
+    info.threads = 1;
+    for (int a = 0; a < 3; a++) {
+        info.n[a] = ff.n[a];
+        info.origin[a] = ff.origin[a];
+        info.periodic[a] = 0;
+    }
+    info.dx = ff.dx;
+    info.n_posts = 1;
+    info.beads = &np;
+    info.post_names = pnames;
+    info.bead_radius = radius;
+    char cn[4][CP_NAME_MAX + 32];
+    snprintf(cn[0], sizeof cn[0], "post.%s.tip_x", q->name);
+    snprintf(cn[1], sizeof cn[1], "post.%s.tip_y", q->name);
+    snprintf(cn[2], sizeof cn[2], "post.%s.tip_z", q->name);
+    snprintf(cn[3], sizeof cn[3], "post.%s.length", q->name);
+    const char *tipd = "tip X(L) of the RFT filament (chamber corner at 0)";
+    cp_output_column cols[5] = {{"time", "s", "time of the RFT integration (flow frozen)"},
+                                {cn[0], "m", tipd}, {cn[1], "m", tipd}, {cn[2], "m", tipd},
+                                {cn[3], "m", "polygon length of the filament (L held by the "
+                                 "length penalty)"}};
+    cp_output *out = NULL;
+    st = cp_output_create(&out, h5path, &info, &m);
+    if (st == CP_OK) st = cp_output_define_timeseries(out, cols, 5, &m);
+    if (st == CP_OK) st = cp_output_attr_str(out, "/", "overrides", overrides, &m);
+    if (st == CP_OK) st = cp_output_attr_str(out, "/", "model", "rft", &m);
+    if (st == CP_OK) st = cp_output_attr_f64(out, "parameters", "transient", sc->transient, &m);
+    if (st == CP_OK) st = cp_output_attr_str(out, "parameters", "transient.unit", "s", &m);
+    {
+        struct { const char *k; double v; } a[] = {
+            {"snapshot", (double)ff.snapshot}, {"snapshot_time_s", ff.time},
+            {"snapshot_step", (double)ff.step}, {"u_max_m_per_s", ff.u_max},
+            {"L_m", L}, {"a_m", q->radius}, {"eps", eps}, {"B_N_m2", B}, {"eta_Pa_s", eta},
+            {"M0_m_per_N_s", M0}, {"zeta", p.zeta}, {"alpha", p.alpha}, {"points", (double)p.n},
+            {"dt_s", p.dt}, {"dt_max_s", cp_rft_dt_max(&p)}, {"elastic_time_s", t_el},
+            {"anchor_x_m", p.anchor[0]}, {"anchor_y_m", p.anchor[1]}, {"anchor_z_m", p.anchor[2]}};
+        for (size_t i = 0; st == CP_OK && i < sizeof a / sizeof a[0]; i++)
+            st = cp_output_attr_f64(out, "rft", a[i].k, a[i].v, &m);
+        if (st == CP_OK) st = cp_output_attr_str(out, "rft", "flow_file", flow, &m);
+        if (st == CP_OK) st = cp_output_attr_str(out, "rft", "post", q->name, &m);
+        if (st == CP_OK)
+            st = cp_output_attr_str(out, "rft", "about",
+                                    "resistive-force theory filament (kernels/rft.h, paper eqs "
+                                    "9-13) clamped at the floor in the frozen flow of the snapshot "
+                                    "(trilinear, no-slip walls)", &m);
+    }
+    if (st != CP_OK) {
+        fprintf(stderr, "chemopost rft: I/O error: %s\n", m.text);
+        cp_output_close(&out, NULL);
+        return EXIT_IO;
+    }
+    printf("output: %s\n", h5path);
+
+    /* integrate */
+    double row[5];
+    for (long k = 0; k < rows; k++) {
+        if (k > 0 && (st = cp_rft_run(rf, nsub, &m)) != CP_OK) break;
+        const double *x = cp_rft_positions(rf);
+        memcpy(pos, x, (size_t)(3 * np) * sizeof *pos);
+        double tip[3];
+        cp_rft_tip(rf, tip);
+        const double tk = (double)k * out_int;
+        row[0] = tk;
+        row[1] = tip[0];
+        row[2] = tip[1];
+        row[3] = tip[2];
+        row[4] = cp_rft_length(rf);
+        st = cp_output_write_beads(out, k * sc->output_every, tk, pos, &m);
+        if (st == CP_OK) st = cp_output_append_row(out, row, &m);
+        if (st != CP_OK) {
+            fprintf(stderr, "chemopost rft: I/O error: %s\n", m.text);
+            cp_output_close(&out, NULL);
+            return EXIT_IO;
+        }
+    }
+    if (st == CP_OK) { /* the rest of the duration after the last row */
+        long rem = lround((duration - (double)(rows - 1) * out_int) / p.dt);
+        if (rem > 0) st = cp_rft_run(rf, rem, &m);
+    }
+    if (st != CP_OK) {
+        fprintf(stderr, "chemopost rft: the filament became unstable at t = %.6g s: %s\n",
+                cp_rft_time(rf), m.text);
+        cp_output_close(&out, NULL);
+        return EXIT_UNSTABLE;
+    }
+    double tip[3];
+    cp_rft_tip(rf, tip);
+    printf("done: %ld steps (t = %g s), tip (%.6g, %.6g, %.6g) m, length error %.2e\n",
+           cp_rft_steps(rf), cp_rft_time(rf), tip[0], tip[1], tip[2],
+           cp_rft_length(rf) / L - 1);
+    /* the analysis of chemopost run, on the theory's tip height */
+    sc->posts[ip].enzyme = -1; /* a coated post named by --post is analysed too */
+    analyse(sc, out, h5path, ip);
+    if (cp_output_close(&out, &m) != CP_OK) {
+        fprintf(stderr, "chemopost rft: I/O error: %s\n", m.text);
+        return EXIT_IO;
+    }
+    if (!o.no_plot) {
+        if (!have_matplotlib()) {
+            printf("note: %s with matplotlib, h5py and numpy not found: no figures (draw them "
+                   "later with chemopost plot %s)\n", PYTHON, h5path);
+        } else {
+            char *args[1] = {h5path};
+            int prc = run_plot(1, args);
+            if (prc != 0) printf("note: the plot script exited with status %d\n", prc);
+        }
+    }
+    cp_rft_destroy(&rf);
+    cp_flowfield_free(&ff);
+    free(radius);
+    free(pos);
+    free(text);
+    free(overrides);
+    free(h5path);
+    free(rest);
+    free(o.sets);
+    cp_derived_list_free(&dl);
+    cp_scenario_destroy(&sc);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -810,6 +1159,7 @@ int main(int argc, char **argv)
     if (strcmp(cmd, "info") == 0) return cmd_info(argc - 2, argv + 2);
     if (strcmp(cmd, "run") == 0) return cmd_run(argc - 2, argv + 2);
     if (strcmp(cmd, "plot") == 0) return cmd_plot(argc - 2, argv + 2);
-    fprintf(stderr, "chemopost: unknown command '%s' (commands: help, info, run, plot)\n", cmd);
+    if (strcmp(cmd, "rft") == 0) return cmd_rft(argc - 2, argv + 2);
+    fprintf(stderr, "chemopost: unknown command '%s' (commands: help, info, run, rft, plot)\n", cmd);
     return EXIT_USAGE;
 }

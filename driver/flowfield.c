@@ -1,0 +1,276 @@
+/* flowfield.c — one snapshot's velocity field from a chemopost run file. */
+#include "flowfield.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <hdf5.h>
+
+/* the innermost HDF5 error description (the concrete cause) */
+typedef struct {
+    char text[200];
+    int got;
+} ff_reason;
+
+static herr_t ff_walk(unsigned n, const H5E_error2_t *e, void *data)
+{
+    (void)n;
+    ff_reason *r = data;
+    if (!r->got && e->desc && e->desc[0]) {
+        snprintf(r->text, sizeof r->text, "%s", e->desc);
+        r->got = 1;
+    }
+    return 0;
+}
+
+static cp_status ff_fail(cp_msg *msg, const char *path, const char *what, int h5)
+{
+    ff_reason r = {{0}, 0};
+    if (h5) {
+        H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, ff_walk, &r);
+        H5Eclear2(H5E_DEFAULT);
+    }
+    return cp_fail(msg, CP_ERR_IO, "flow file '%s': %s%s%s", path, what, r.got ? " (HDF5: " : "",
+                   r.got ? r.text : "");
+}
+
+/* The attribute name of obj as n doubles (any numeric type); 0 ok, -1 missing
+ * or of another shape. */
+static int attr_doubles(hid_t obj, const char *name, int n, double *v)
+{
+    if (H5Aexists(obj, name) <= 0) return -1;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    if (a < 0) return -1;
+    int ok = -1;
+    hid_t sp = H5Aget_space(a), t = H5Aget_type(a);
+    if (sp >= 0 && t >= 0) {
+        H5T_class_t c = H5Tget_class(t);
+        hssize_t np = H5Sget_simple_extent_npoints(sp);
+        if ((c == H5T_INTEGER || c == H5T_FLOAT) && np == n &&
+            H5Aread(a, H5T_NATIVE_DOUBLE, v) >= 0)
+            ok = 0;
+    }
+    if (t >= 0) H5Tclose(t);
+    if (sp >= 0) H5Sclose(sp);
+    H5Aclose(a);
+    return ok;
+}
+
+void cp_flowfield_free(cp_flowfield *f)
+{
+    if (!f) return;
+    free(f->ux);
+    free(f->uy);
+    free(f->uz);
+    memset(f, 0, sizeof *f);
+}
+
+/* the snapshot numbers: count and the largest NNNNNN among /fields' members */
+static cp_status scan_fields(hid_t file, const char *path, long *count, long *last, cp_msg *msg)
+{
+    *count = 0;
+    *last = -1;
+    if (H5Lexists(file, "fields", H5P_DEFAULT) <= 0)
+        return ff_fail(msg, path, "no /fields group: the run wrote no snapshots (set [run] "
+                       "snapshot_interval)", 1);
+    hid_t g = H5Gopen2(file, "fields", H5P_DEFAULT);
+    if (g < 0) return ff_fail(msg, path, "/fields is not a group", 1);
+    H5G_info_t gi;
+    if (H5Gget_info(g, &gi) < 0) {
+        H5Gclose(g);
+        return ff_fail(msg, path, "cannot list /fields", 1);
+    }
+    for (hsize_t i = 0; i < gi.nlinks; i++) {
+        char name[64];
+        ssize_t k = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name,
+                                       H5P_DEFAULT);
+        if (k < 0) {
+            H5Gclose(g);
+            return ff_fail(msg, path, "cannot list /fields", 1);
+        }
+        char *end;
+        long v = strtol(name, &end, 10);
+        if (k == 6 && !*end && v >= 0) {
+            (*count)++;
+            if (v > *last) *last = v;
+        }
+    }
+    H5Gclose(g);
+    if (*count == 0) return ff_fail(msg, path, "/fields holds no snapshot NNNNNN", 0);
+    return CP_OK;
+}
+
+static cp_status read_u(hid_t file, const char *path, cp_flowfield *f, cp_msg *msg)
+{
+    char gname[32], what[400];
+    snprintf(gname, sizeof gname, "fields/%06ld", f->snapshot);
+    hid_t g = H5Gopen2(file, gname, H5P_DEFAULT);
+    if (g < 0) {
+        snprintf(what, sizeof what, "cannot open snapshot /%s", gname);
+        return ff_fail(msg, path, what, 1);
+    }
+    double v;
+    f->time = attr_doubles(g, "time", 1, &v) == 0 ? v : NAN;
+    f->step = attr_doubles(g, "step", 1, &v) == 0 ? (long)v : -1;
+    if (H5Lexists(g, "u", H5P_DEFAULT) <= 0) {
+        H5Gclose(g);
+        snprintf(what, sizeof what, "snapshot /%s has no velocity dataset u", gname);
+        return ff_fail(msg, path, what, 1);
+    }
+    hid_t d = H5Dopen2(g, "u", H5P_DEFAULT);
+    H5Gclose(g);
+    if (d < 0) {
+        snprintf(what, sizeof what, "cannot open /%s/u", gname);
+        return ff_fail(msg, path, what, 1);
+    }
+    hid_t sp = H5Dget_space(d), t = H5Dget_type(d);
+    int rank = sp >= 0 ? H5Sget_simple_extent_ndims(sp) : -1;
+    hsize_t dims[4] = {0, 0, 0, 0};
+    H5T_class_t cls = t >= 0 ? H5Tget_class(t) : H5T_NO_CLASS;
+    if (t >= 0) H5Tclose(t);
+    if (rank == 4) H5Sget_simple_extent_dims(sp, dims, NULL);
+    if (sp >= 0) H5Sclose(sp);
+    if (rank != 4 || cls != H5T_FLOAT || dims[0] != (hsize_t)f->n[2] ||
+        dims[1] != (hsize_t)f->n[1] || dims[2] != (hsize_t)f->n[0] || dims[3] != 3) {
+        H5Dclose(d);
+        if (rank != 4)
+            snprintf(what, sizeof what, "/%s/u has rank %d, not 4 ([nz][ny][nx][3])", gname, rank);
+        else if (cls != H5T_FLOAT)
+            snprintf(what, sizeof what, "/%s/u is not floating point", gname);
+        else
+            snprintf(what, sizeof what,
+                     "/%s/u is [%llu][%llu][%llu][%llu], but the root attribute cells = %d x %d x "
+                     "%d needs [%d][%d][%d][3]", gname, (unsigned long long)dims[0],
+                     (unsigned long long)dims[1], (unsigned long long)dims[2],
+                     (unsigned long long)dims[3], f->n[0], f->n[1], f->n[2], f->n[2], f->n[1],
+                     f->n[0]);
+        return ff_fail(msg, path, what, rank < 0);
+    }
+    const size_t nc = (size_t)f->n[0] * (size_t)f->n[1] * (size_t)f->n[2];
+    double *buf = malloc(3 * nc * sizeof *buf);
+    f->ux = malloc(nc * sizeof *f->ux);
+    f->uy = malloc(nc * sizeof *f->uy);
+    f->uz = malloc(nc * sizeof *f->uz);
+    if (!buf || !f->ux || !f->uy || !f->uz) {
+        free(buf);
+        H5Dclose(d);
+        return cp_fail(msg, CP_ERR_NOMEM, "flow file '%s': out of memory for %zu cells", path, nc);
+    }
+    herr_t e = H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf);
+    H5Dclose(d);
+    if (e < 0) {
+        free(buf);
+        snprintf(what, sizeof what, "reading /%s/u failed: truncated or damaged file", gname);
+        return ff_fail(msg, path, what, 1);
+    }
+    double umax2 = 0;
+    for (size_t c = 0; c < nc; c++) {
+        const double *q = buf + 3 * c;
+        if (!isfinite(q[0]) || !isfinite(q[1]) || !isfinite(q[2]) || fabs(q[0]) > 1e6 ||
+            fabs(q[1]) > 1e6 || fabs(q[2]) > 1e6) {
+            size_t i = c % (size_t)f->n[0], j = (c / (size_t)f->n[0]) % (size_t)f->n[1],
+                   k = c / ((size_t)f->n[0] * (size_t)f->n[1]);
+            snprintf(what, sizeof what, "/%s/u at cell (%zu, %zu, %zu) is (%g, %g, %g) m/s: "
+                     "damaged file or a blown-up run", gname, i, j, k, q[0], q[1], q[2]);
+            free(buf);
+            return ff_fail(msg, path, what, 0);
+        }
+        f->ux[c] = q[0];
+        f->uy[c] = q[1];
+        f->uz[c] = q[2];
+        double s = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
+        if (s > umax2) umax2 = s;
+    }
+    f->u_max = sqrt(umax2);
+    free(buf);
+    return CP_OK;
+}
+
+cp_status cp_flowfield_read(const char *path, long snapshot, cp_flowfield *f, cp_msg *msg)
+{
+    if (!f || !path) return cp_fail(msg, CP_ERR_PARAM, "flow file: no path or output");
+    memset(f, 0, sizeof *f);
+    FILE *probe = fopen(path, "rb");
+    if (!probe) return cp_fail(msg, CP_ERR_IO, "flow file '%s': %s", path, strerror(errno));
+    fclose(probe);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    if (H5Fis_hdf5(path) <= 0) {
+        H5Eclear2(H5E_DEFAULT);
+        return ff_fail(msg, path, "not an HDF5 file (no HDF5 signature: damaged or another "
+                       "format)", 0);
+    }
+    hid_t file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0)
+        return ff_fail(msg, path, "cannot open as HDF5: truncated or damaged file", 1);
+    cp_status st = CP_OK;
+    double cells[3], dx, origin[3], size[3];
+    char what[200];
+    if (attr_doubles(file, "cells", 3, cells) != 0 || attr_doubles(file, "dx", 1, &dx) != 0) {
+        st = ff_fail(msg, path, "not a chemopost run file: no root attributes cells [3] and dx",
+                     1);
+        goto done;
+    }
+    for (int a = 0; a < 3; a++) {
+        if (!(cells[a] >= 1 && cells[a] <= 65536) || cells[a] != floor(cells[a])) {
+            snprintf(what, sizeof what, "root attribute cells = %g x %g x %g is not a lattice size",
+                     cells[0], cells[1], cells[2]);
+            st = ff_fail(msg, path, what, 0);
+            goto done;
+        }
+        f->n[a] = (int)cells[a];
+    }
+    if ((double)f->n[0] * f->n[1] * f->n[2] > 1e9) {
+        st = ff_fail(msg, path, "root attribute cells: more than 1e9 cells", 0);
+        goto done;
+    }
+    if (!(dx > 0) || !isfinite(dx)) {
+        snprintf(what, sizeof what, "root attribute dx = %g m is not a positive length", dx);
+        st = ff_fail(msg, path, what, 0);
+        goto done;
+    }
+    f->dx = dx;
+    if (attr_doubles(file, "origin", 3, origin) != 0) origin[0] = origin[1] = origin[2] = 0;
+    for (int a = 0; a < 3; a++) {
+        if (!isfinite(origin[a])) {
+            st = ff_fail(msg, path, "root attribute origin is not finite", 0);
+            goto done;
+        }
+        f->origin[a] = origin[a];
+    }
+    if (attr_doubles(file, "size", 3, size) == 0) {
+        for (int a = 0; a < 3; a++)
+            if (!(fabs(size[a] - f->n[a] * dx) <= 1e-9 * size[a])) {
+                snprintf(what, sizeof what, "root attributes disagree: size = %g x %g x %g m but "
+                         "cells x dx = %g x %g x %g m", size[0], size[1], size[2], f->n[0] * dx,
+                         f->n[1] * dx, f->n[2] * dx);
+                st = ff_fail(msg, path, what, 0);
+                goto done;
+            }
+    }
+    long count, last;
+    if ((st = scan_fields(file, path, &count, &last, msg)) != CP_OK) goto done;
+    f->n_snapshots = count;
+    f->snapshot = snapshot < 0 ? last : snapshot;
+    {
+        char gname[32];
+        snprintf(gname, sizeof gname, "fields/%06ld", f->snapshot);
+        if (H5Lexists(file, gname, H5P_DEFAULT) <= 0) {
+            H5Eclear2(H5E_DEFAULT);
+            snprintf(what, sizeof what, "no snapshot %06ld (the file has %ld, the last is %06ld)",
+                     f->snapshot, count, last);
+            st = ff_fail(msg, path, what, 0);
+            goto done;
+        }
+    }
+    st = read_u(file, path, f, msg);
+done:
+    if (H5Fclose(file) < 0 && st == CP_OK) st = ff_fail(msg, path, "closing failed", 1);
+    if (st != CP_OK) {
+        cp_flowfield_free(f);
+        H5Eclear2(H5E_DEFAULT);
+    }
+    return st;
+}
