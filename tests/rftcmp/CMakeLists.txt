@@ -1,0 +1,12 @@
+# tests/rftcmp: `chemopost rft` (issue 7, paper Sec. III C): run tests/run/small.ini
+# with snapshots, drive the RFT filament with a snapshot's flow, check the run-file
+# layout of the result and that damaged flow files are refused (exit 4).
+if(TARGET chemopost AND CP_PYTHON)
+  add_test(NAME rftcmp_layout
+           COMMAND ${CP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_rftcmp.py
+                   --exe $<TARGET_FILE:chemopost> --src ${CMAKE_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/work)
+  # error exits return without freeing (as for run_errors, issue 9)
+  set_tests_properties(rftcmp_layout PROPERTIES LABELS unit TIMEOUT 60
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()

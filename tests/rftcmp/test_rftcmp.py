@@ -1,0 +1,186 @@
+#!/usr/bin/python3
+"""tests/rftcmp: `chemopost rft` end to end (CTest, label unit).
+
+usage: test_rftcmp.py --exe CHEMOPOST --src SOURCE_DIR --work DIR
+
+1. chemopost run tests/run/small.ini (snapshots every 500 steps);
+2. chemopost rft on it (last snapshot, and --snapshot 1): exit 0, the run-file
+   layout (root attributes, /timeseries rows on the simulation's times,
+   H5MD trajectory of the filament points, /rft and /analysis attributes),
+   the printed frequency;
+3. damaged flow files: truncated (several lengths), not HDF5, wrong u shape,
+   root attributes disagreeing, a NaN in u, no such snapshot: exit 4 with a
+   "flow file '...'" message; usage errors exit 2, an unknown post exits 1.
+
+Prints one line per check and "N passed, N failed"; exit 1 if any failed.
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+PASSED = 0
+FAILED = 0
+
+
+def check(ok, what):
+    global PASSED, FAILED
+    if ok:
+        PASSED += 1
+        print("ok   " + what)
+    else:
+        FAILED += 1
+        print("FAIL " + what)
+
+
+def run(exe, *args, cwd=None, timeout=50):
+    p = subprocess.run([exe, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    return p.returncode, p.stdout, p.stderr
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--exe", required=True)
+    ap.add_argument("--src", required=True)
+    ap.add_argument("--work", required=True)
+    a = ap.parse_args()
+    a.exe = os.path.abspath(a.exe)
+    a.src = os.path.abspath(a.src)
+    w = a.work
+    shutil.rmtree(w, ignore_errors=True)
+    os.makedirs(w)
+    ini = os.path.join(a.src, "tests", "run", "small.ini")
+
+    # 1. the simulation
+    rc, out, err = run(a.exe, "run", ini, "--output", os.path.join(w, "sim"), "--no-plot",
+                       "--quiet", "--threads", "2", cwd=w)
+    check(rc == 0, "chemopost run small.ini: exit 0 (%d) %s" % (rc, err[-300:]))
+    sim = os.path.join(w, "sim.h5")
+    with h5py.File(sim, "r") as f:
+        nsnap = len(f["fields"])
+        t_sim = f["timeseries/time"][:]
+    check(nsnap >= 2, "the run wrote %d snapshots" % nsnap)
+
+    # 2. the theory
+    rc, out, err = run(a.exe, "rft", ini, "--flow", sim, "--output", os.path.join(w, "rft"),
+                       "--no-plot", cwd=w)
+    check(rc == 0, "chemopost rft --flow sim.h5: exit 0 (%d) %s" % (rc, err[-300:]))
+    check("snapshot %06d of %d" % (nsnap - 1, nsnap) in out, "default snapshot: the last")
+    check("post passive:" in out and " f = " in out and "mHz" in out,
+          "prints the dominant tip-height frequency of post passive")
+    path = os.path.join(w, "rft.h5")
+    check(os.path.exists(path), "rft.h5 written")
+    with h5py.File(path, "r") as f, h5py.File(sim, "r") as s:
+        for k in ("cells", "dx", "origin", "size", "scenario", "chemopost_version"):
+            check(k in f.attrs, "root attribute %s" % k)
+        check(list(f.attrs["cells"]) == list(s.attrs["cells"]) and f.attrs["dx"] == s.attrs["dx"],
+              "cells and dx as in the simulation")
+        check(str(f.attrs.get("model", "")) in ("rft", "b'rft'"), "root attribute model = rft")
+        ts = f["timeseries"]
+        for c in ("time", "post.passive.tip_x", "post.passive.tip_y", "post.passive.tip_z"):
+            check(c in ts and ts[c].attrs.get("unit") is not None, "/timeseries/%s with a unit" % c)
+        t = ts["time"][:]
+        check(len(t) == len(t_sim) and np.allclose(t, t_sim, rtol=1e-12, atol=1e-12),
+              "rows on the simulation's output times (%d vs %d)" % (len(t), len(t_sim)))
+        h = ts["post.passive.tip_z"][:]
+        L = f["rft"].attrs["L_m"]
+        check(np.all(np.isfinite(h)) and abs(h[0] - L) < 1e-12 * L + 1e-15 and np.all(h <= L * (1 + 1e-6)),
+              "tip height finite, starts at L = %g m and stays <= L" % L)
+        tx = ts["post.passive.tip_x"][:]
+        check(abs(tx[0] - 0.3e-3) < 1e-12, "tip starts above the anchor x = 0.3 mm")
+        v = f["particles/posts/position/value"]
+        n = int(f["rft"].attrs["points"])
+        check(v.shape == (len(t), n, 3), "H5MD trajectory [%d][%d][3] (%s)" % (len(t), n, v.shape))
+        check(np.allclose(v[:, -1, 2], h), "last H5MD point = tip_z")
+        check(np.allclose(v[:, 0, :], [0.3e-3, 0.3e-3, 0.0]), "first point clamped at the anchor")
+        pn = [x.decode() if isinstance(x, bytes) else str(x)
+              for x in np.atleast_1d(f["particles/posts"].attrs["post_names"])]
+        check(pn == ["passive"], "post_names = [passive]")
+        r = f["rft"].attrs
+        check(int(r["snapshot"]) == nsnap - 1 and r["dt_s"] > 0 and
+              r["u_max_m_per_s"] * r["dt_s"] <= 0.1 * L / (n - 1) * (1 + 1e-9),
+              "/rft attributes: snapshot, dt with U_max dt <= 0.1 ds")
+        lerr = np.abs(ts["post.passive.length"][:] / L - 1).max()
+        check(lerr < 1e-4, "length kept to %.2e" % lerr)
+        check("analysis/passive" in f and "f_mHz" in f["analysis/passive"].attrs,
+              "/analysis/passive f_mHz")
+    rc, out, err = run(a.exe, "rft", ini, "--flow", sim, "--snapshot", "1", "--post", "passive",
+                       "--set", "run.duration=1 s", "--output", os.path.join(w, "rft1"),
+                       "--no-plot", cwd=w)
+    check(rc == 0 and "snapshot 000001" in out, "--snapshot 1 --post passive --set: exit 0")
+
+    # 3. refused inputs
+    data = open(sim, "rb").read()
+
+    def refused(name, what, want="flow file", code=4, extra=()):
+        rc, out, err = run(a.exe, "rft", ini, "--flow", name, "--output",
+                           os.path.join(w, "bad"), "--no-plot", *extra, cwd=w)
+        check(rc == code and want in err and "Traceback" not in err,
+              "%s: exit %d (%d), '%s' in: %s" % (what, code, rc, want, err.strip()[:160]))
+
+    for frac in (0.0, 0.001, 0.01, 0.3, 0.7, 0.99):
+        cut = os.path.join(w, "cut.h5")
+        with open(cut, "wb") as fh:
+            fh.write(data[:int(len(data) * frac)])
+        refused(cut, "truncated at %.1f %%" % (100 * frac))
+    junk = os.path.join(w, "junk.h5")
+    with open(junk, "wb") as fh:
+        fh.write(b"not an HDF5 file\n" * 100)
+    refused(junk, "not HDF5", "not an HDF5 file")
+    refused(os.path.join(w, "missing.h5"), "missing file", "No such file")
+    refused(sim, "no snapshot 99", "no snapshot 000099", extra=("--snapshot", "99"))
+
+    def variant(name, edit):
+        p = os.path.join(w, name)
+        shutil.copy(sim, p)
+        with h5py.File(p, "r+") as f:
+            edit(f)
+        return p
+
+    def wrong_cells(f):
+        f.attrs["cells"] = np.array([12, 12, 9], dtype=np.int32)
+        f.attrs["size"] = np.array([12, 12, 9], float) * f.attrs["dx"]
+    refused(variant("cells.h5", wrong_cells), "cells disagree with u's shape", "needs")
+
+    def wrong_size(f):
+        f.attrs["size"] = np.array([1.0, 1.0, 1.0])
+    refused(variant("size.h5", wrong_size), "size disagrees with cells x dx", "disagree")
+
+    def nan_u(f):
+        last = sorted(f["fields"].keys())[-1]
+        d = f["fields/%s/u" % last]
+        d[1, 2, 3, 0] = np.nan
+    refused(variant("nan.h5", nan_u), "NaN in u", "damaged file")
+
+    def no_u(f):
+        for k in f["fields"].keys():
+            del f["fields/%s/u" % k]
+    refused(variant("nou.h5", no_u), "snapshot without u", "no velocity dataset")
+
+    def flat_u(f):
+        last = sorted(f["fields"].keys())[-1]
+        del f["fields/%s/u" % last]
+        f["fields/%s" % last].create_dataset("u", data=np.zeros((8, 12, 36)))
+    refused(variant("flat.h5", flat_u), "u of rank 3", "rank 3")
+
+    def no_attrs(f):
+        del f.attrs["cells"]
+    refused(variant("noattr.h5", no_attrs), "no root attribute cells", "not a chemopost run file")
+
+    refused(sim, "unknown post", "no post 'nosuch'", code=1, extra=("--post", "nosuch"))
+    rc, out, err = run(a.exe, "rft", ini, cwd=w)
+    check(rc == 2 and "--flow" in err, "no --flow: exit 2")
+    rc, out, err = run(a.exe, "rft", ini, "--flow", sim, "--snapshot", "x", cwd=w)
+    check(rc == 2 and "--snapshot" in err, "--snapshot x: exit 2")
+    check(not os.path.exists(os.path.join(w, "bad.h5")), "no output written for refused inputs")
+
+    print("%d passed, %d failed" % (PASSED, FAILED))
+    return 1 if FAILED else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
