@@ -146,6 +146,21 @@ def plot_run(args):
         except figures.Skip as e:
             skip("traj", e, p)
 
+    if args.compare:
+        try:
+            theory = h5read.open_run(args.compare)
+        except h5read.RunFileError as e:
+            print("error: --compare: %s" % e, file=sys.stderr)
+            return 1
+        for p in posts:
+            try:
+                done("compare", figures.fig_compare(
+                    run, theory, p, transient,
+                    os.path.join(out, "%s_compare_%s.png" % (stem, _safe(p)))), p)
+            except figures.Skip as e:
+                skip("compare", e, p)
+        theory.close()
+
     for kind, fn in (("diagonal", lambda path: figures.fig_diagonal(run, path, args.snapshot)),
                      ("means", lambda path: figures.fig_means(run, path)),
                      ("array", lambda path: figures.fig_array(run, path, summary, transient))):
@@ -198,6 +213,8 @@ def main(argv=None):
                     "(default: the last one with a velocity field)")
     ap.add_argument("--summary", metavar="CSV", help="per-post classes (columns post,label) to "
                     "colour the array top view")
+    ap.add_argument("--compare", metavar="THEORY.h5", help="the run file of `chemopost rft` for "
+                    "this run: also draw simulation vs theory tip height and trajectory (Fig. 3)")
     ap.add_argument("--sweep", metavar="CSV", help="sweep summary CSV: draw the state diagram")
     ap.add_argument("--active", metavar="NAME:X,Y", type=_parse_active, action="append",
                     help="state diagram: an active post to mark, in the CSV's unit (repeatable)")

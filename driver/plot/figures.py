@@ -9,6 +9,7 @@ run lacks the data the figure needs, so the caller can note it and go on.
     fig_diagonal  streamlines on the vertical diagonal plane    (Figs. 1b, 5b)
     fig_means     mean |u| and mean C against time              (ESI Fig. S9)
     fig_array     top view of all posts at the last frame       (Fig. 8)
+    fig_compare   simulation vs theory (chemopost rft) tip       (Fig. 3)
 """
 import numpy as np
 from matplotlib.collections import LineCollection
@@ -167,6 +168,53 @@ def fig_traj(run, post, path, transient=None):
     cb = fig.colorbar(lc, ax=list(axs), fraction=0.025, pad=0.02)
     cb.set_label("time (%s)" % tu)
     fig.suptitle("post %s: tip trajectory" % post, y=1.04)
+    return style.save(fig, path)
+
+
+# ---- 2b. simulation vs theory (chemopost rft) --------------------------------
+
+def fig_compare(run, theory, post, transient, path):
+    """Fig. 3: the tip of `post` in the simulation `run` and in the theory
+    run file `theory` (written by `chemopost rft`): tip height h(t) of both
+    overlaid (dominant frequencies in the legend), and the tip trajectories in
+    the top (x-y) and side (x-z) views. Raises Skip if either lacks the tip."""
+    a = _tip_or_skip(run, post)
+    b = theory.tip(post)
+    if b is None:
+        raise Skip("no tip data for post '%s' in %s" % (post, theory.path))
+    fs, tu = style.time_scale(max(a[0][-1], b[0][-1]))
+    fig, axs = plt.subplots(1, 3, figsize=(14, 4.0), gridspec_kw={"width_ratios": [2.0, 1, 1]})
+    for (t, xyz, _), r, name, col in ((a, run, "simulation", "tab:blue"),
+                                      (b, theory, "theory (RFT)", "tab:red")):
+        h = xyz[:, 2] - r.origin[2]
+        lab = name
+        try:
+            sp = tip_spectrum(t - t[0], h, transient or 0.0)
+            lab += ", f = %.3g mHz" % (sp.f_peak * 1e3) if np.isfinite(sp.f_peak) else ""
+        except (ValueError, AttributeError):
+            pass
+        axs[0].plot(t * fs, h * MM, color=col, lw=1.3, label=lab)
+        p = (xyz - r.origin) * MM
+        if np.all(np.isfinite(p)):
+            axs[1].plot(p[:, 0], p[:, 1], "-", color=col, lw=1.2, label=name)
+            axs[1].plot(p[-1, 0], p[-1, 1], "o", color=col, ms=4)
+            axs[2].plot(p[:, 0], p[:, 2], "-", color=col, lw=1.2, label=name)
+            axs[2].plot(p[-1, 0], p[-1, 2], "o", color=col, ms=4)
+    if transient:
+        axs[0].axvspan(a[0][0] * fs, (a[0][0] + transient) * fs, color="0.9", zorder=0)
+    axs[0].set_xlabel("time t (%s)" % tu)
+    axs[0].set_ylabel("tip height h (mm)")
+    axs[0].set_title("tip height")
+    axs[0].legend(loc="best", fontsize=8.5)
+    for ax, (xl, yl, name) in zip(axs[1:], (("x (mm)", "y (mm)", "top view"),
+                                             ("x (mm)", "z (mm)", "side view"))):
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_title("tip trajectory, %s (end: dot)" % name, fontsize=10)
+        ax.set_aspect("equal", adjustable="datalim")
+    axs[1].legend(loc="best", fontsize=8.5)
+    fig.suptitle("post %s: simulation vs elasto-hydrodynamic theory" % post, y=1.03)
+    fig.tight_layout()
     return style.save(fig, path)
 
 

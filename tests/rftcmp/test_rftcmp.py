@@ -8,6 +8,7 @@ usage: test_rftcmp.py --exe CHEMOPOST --src SOURCE_DIR --work DIR
    layout (root attributes, /timeseries rows on the simulation's times,
    H5MD trajectory of the filament points, /rft and /analysis attributes),
    the printed frequency;
+   the Fig. 3 overlay (chemopost_plot.py --compare) and the plain figures;
 3. damaged flow files: truncated (several lengths), not HDF5, wrong u shape,
    root attributes disagreeing, a NaN in u, no such snapshot: exit 4 with a
    "flow file '...'" message; usage errors exit 2, an unknown post exits 1.
@@ -112,6 +113,20 @@ def main():
                        "--set", "run.duration=1 s", "--output", os.path.join(w, "rft1"),
                        "--no-plot", cwd=w)
     check(rc == 0 and "snapshot 000001" in out, "--snapshot 1 --post passive --set: exit 0")
+
+    # the Fig. 3 overlay (driver/plot --compare), if matplotlib is there
+    plot = os.path.join(a.src, "driver", "plot", "chemopost_plot.py")
+    if subprocess.run(["/usr/bin/python3", "-c", "import matplotlib"], capture_output=True).returncode == 0:
+        rc, out, err = run("/usr/bin/python3", plot, sim, "--compare", path, "--out",
+                           os.path.join(w, "fig"), cwd=w)
+        check(rc == 0 and "figure kind=compare" in out and
+              os.path.exists(os.path.join(w, "fig", "sim_compare_passive.png")),
+              "chemopost_plot.py sim.h5 --compare rft.h5 draws sim_compare_passive.png")
+        rc, out, err = run("/usr/bin/python3", plot, path, "--out", os.path.join(w, "fig"), cwd=w)
+        check(rc == 0 and "figure kind=tip" in out and "figure kind=traj" in out,
+              "chemopost_plot.py rft.h5 draws tip and trajectory unchanged")
+    else:
+        print("skip the figure checks: /usr/bin/python3 has no matplotlib")
 
     # 3. refused inputs
     data = open(sim, "rb").read()
