@@ -835,13 +835,42 @@ static char *scenario_text(const opts *o, char **overrides)
 
 #define RFT_POINTS 41
 
-static int cmd_rft(int argc, char **argv)
+/* what cmd_rft holds, freed by rft_cleanup on every exit */
+typedef struct {
+    char **rest;
+    opts o;
+    cp_scenario *sc;
+    cp_derived_list dl;
+    cp_flowfield ff;
+    cp_rft *rf;
+    cp_output *out;
+    char *h5path, *overrides, *text;
+    double *radius, *pos;
+} rft_res;
+
+static void rft_cleanup(rft_res *R)
+{
+    cp_output_close(&R->out, NULL);
+    cp_rft_destroy(&R->rf);
+    cp_flowfield_free(&R->ff);
+    free(R->radius);
+    free(R->pos);
+    free(R->text);
+    free(R->overrides);
+    free(R->h5path);
+    free(R->rest);
+    free(R->o.sets);
+    cp_derived_list_free(&R->dl);
+    cp_scenario_destroy(&R->sc);
+}
+
+static int rft_body(int argc, char **argv, rft_res *R)
 {
     /* the rft options first; the rest (scenario, --set, --output, --no-plot,
      * --quiet) as for run */
     const char *flow = NULL, *post_name = NULL;
     long snapshot = -1;
-    char **rest = calloc((size_t)argc + 1, sizeof *rest);
+    char **rest = R->rest = calloc((size_t)argc + 1, sizeof *rest);
     int nrest = 0;
     if (!rest) return EXIT_BAD_INPUT;
     for (int i = 0; i < argc; i++) {
@@ -874,17 +903,16 @@ static int cmd_rft(int argc, char **argv)
             rest[nrest++] = argv[i];
         }
     }
-    opts o;
-    int rc = parse_opts(nrest, rest, 1, &o);
+    int rc = parse_opts(nrest, rest, 1, &R->o);
     if (rc) return rc;
+    const opts o = R->o;
     if (!flow) {
         fprintf(stderr, "chemopost rft: no flow given: --flow RUN.h5 (a chemopost run file with "
                 "snapshots)\n");
         return EXIT_USAGE;
     }
-    cp_scenario *sc = NULL;
-    cp_derived_list dl;
-    if ((rc = load(&o, &sc, &dl))) return rc;
+    if ((rc = load(&o, &R->sc, &R->dl))) return rc;
+    cp_scenario *sc = R->sc;
     cp_msg m;
 
     /* the post */
@@ -912,37 +940,36 @@ static int cmd_rft(int argc, char **argv)
                sc->enzymes[q->enzyme].name);
 
     /* the flow */
-    cp_flowfield ff;
-    cp_status st = cp_flowfield_read(flow, snapshot, &ff, &m);
+    cp_status st = cp_flowfield_read(flow, snapshot, &R->ff, &m);
     if (st != CP_OK) {
         fprintf(stderr, "chemopost rft: %s\n", m.text);
         return st == CP_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
     }
     printf("flow: %s snapshot %06ld of %ld (t = %g s, step %ld), %d x %d x %d cells of %g m, "
-           "|u|max = %.4g m/s\n", flow, ff.snapshot, ff.n_snapshots, ff.time, ff.step, ff.n[0],
-           ff.n[1], ff.n[2], ff.dx, ff.u_max);
+           "|u|max = %.4g m/s\n", flow, R->ff.snapshot, R->ff.n_snapshots, R->ff.time, R->ff.step, R->ff.n[0],
+           R->ff.n[1], R->ff.n[2], R->ff.dx, R->ff.u_max);
     for (int a = 0; a < 3; a++)
-        if (fabs(ff.n[a] * ff.dx - sc->size[a]) > 1e-9 * sc->size[a]) {
+        if (fabs(R->ff.n[a] * R->ff.dx - sc->size[a]) > 1e-9 * sc->size[a]) {
             printf("note: the flow's chamber (%g x %g x %g m) differs from the scenario's "
-                   "(%g x %g x %g m)\n", ff.n[0] * ff.dx, ff.n[1] * ff.dx, ff.n[2] * ff.dx,
+                   "(%g x %g x %g m)\n", R->ff.n[0] * R->ff.dx, R->ff.n[1] * R->ff.dx, R->ff.n[2] * R->ff.dx,
                    sc->size[0], sc->size[1], sc->size[2]);
             break;
         }
     double box_hi[3];
-    for (int a = 0; a < 3; a++) box_hi[a] = ff.origin[a] + ff.n[a] * ff.dx;
-    if (!(q->x > ff.origin[0] && q->x < box_hi[0] && q->y > ff.origin[1] && q->y < box_hi[1])) {
+    for (int a = 0; a < 3; a++) box_hi[a] = R->ff.origin[a] + R->ff.n[a] * R->ff.dx;
+    if (!(q->x > R->ff.origin[0] && q->x < box_hi[0] && q->y > R->ff.origin[1] && q->y < box_hi[1])) {
         fprintf(stderr, "chemopost rft: post %s anchored at (%g, %g) m lies outside the flow's "
-                "chamber [%g, %g] x [%g, %g] m\n", q->name, q->x, q->y, ff.origin[0], box_hi[0],
-                ff.origin[1], box_hi[1]);
-        cp_flowfield_free(&ff);
+                "chamber [%g, %g] x [%g, %g] m\n", q->name, q->x, q->y, R->ff.origin[0], box_hi[0],
+                R->ff.origin[1], box_hi[1]);
+        cp_flowfield_free(&R->ff);
         return EXIT_BAD_INPUT;
     }
-    cp_rft_grid grid = {ff.n[0], ff.n[1], ff.n[2], ff.dx,
-                        {ff.origin[0], ff.origin[1], ff.origin[2]},
-                        ff.ux, ff.uy, ff.uz, NULL, NULL, NULL};
+    cp_rft_grid grid = {R->ff.n[0], R->ff.n[1], R->ff.n[2], R->ff.dx,
+                        {R->ff.origin[0], R->ff.origin[1], R->ff.origin[2]},
+                        R->ff.ux, R->ff.uy, R->ff.uz, NULL, NULL, NULL};
     if (cp_rft_grid_check(&grid, &m) != CP_OK) {
         fprintf(stderr, "chemopost rft: %s: %s\n", flow, m.text);
-        cp_flowfield_free(&ff);
+        cp_flowfield_free(&R->ff);
         return EXIT_IO;
     }
 
@@ -953,12 +980,12 @@ static int cmd_rft(int argc, char **argv)
     p.n = RFT_POINTS;
     if (cp_rft_params_si(&p, L, B, eta, eps, &m) != CP_OK) {
         fprintf(stderr, "chemopost rft: post %s: %s\n", q->name, m.text);
-        cp_flowfield_free(&ff);
+        cp_flowfield_free(&R->ff);
         return EXIT_BAD_INPUT;
     }
     p.anchor[0] = q->x;
     p.anchor[1] = q->y;
-    p.anchor[2] = ff.origin[2];
+    p.anchor[2] = R->ff.origin[2];
     p.flow = cp_rft_flow_grid;
     p.flow_ctx = &grid;
     /* dt: the solver's default (dt_max / 2), reduced to U_max dt <= 0.1 ds
@@ -967,17 +994,16 @@ static int cmd_rft(int argc, char **argv)
     const double ds = L / (p.n - 1), out_int = (double)sc->output_every * sc->dt;
     double dt0 = cp_rft_dt_max(&p) / 2;
     const char *dt_why = "dt_max / 2";
-    if (ff.u_max > 0 && 0.1 * ds / ff.u_max < dt0) {
-        dt0 = 0.1 * ds / ff.u_max;
+    if (R->ff.u_max > 0 && 0.1 * ds / R->ff.u_max < dt0) {
+        dt0 = 0.1 * ds / R->ff.u_max;
         dt_why = "U_max dt = 0.1 ds";
     }
     long nsub = (long)ceil(out_int / dt0 * (1 - 1e-12));
     if (nsub < 1) nsub = 1;
     p.dt = out_int / nsub;
-    cp_rft *rf = NULL;
-    if ((st = cp_rft_create(&rf, &p, &m)) != CP_OK) {
+    if ((st = cp_rft_create(&R->rf, &p, &m)) != CP_OK) {
         fprintf(stderr, "chemopost rft: post %s: %s\n", q->name, m.text);
-        cp_flowfield_free(&ff);
+        cp_flowfield_free(&R->ff);
         return EXIT_BAD_INPUT;
     }
     const double M0 = p.mobility, t_el = cp_rft_elastic_time(&p);
@@ -988,49 +1014,48 @@ static int cmd_rft(int argc, char **argv)
            "eta~ = L^3 U_max/(M0 B) = %.4g\n  %d points, dt = %.4g s (%ld per output interval of "
            "%g s; limit %.4g s from %s; dt_max = %.4g s), %ld rows over %g s\n",
            q->name, p.anchor[0], p.anchor[1], p.anchor[2], L, q->radius, eps, B, eta, M0, p.zeta,
-           t_el, L * L * L * ff.u_max / (M0 * B), p.n, p.dt, nsub, out_int, dt0, dt_why,
+           t_el, L * L * L * R->ff.u_max / (M0 * B), p.n, p.dt, nsub, out_int, dt0, dt_why,
            cp_rft_dt_max(&p), rows, duration);
 
     /* the output: same layout as a run, one post of n points */
     const char *prefix0 = o.output ? o.output : sc->output;
     size_t pl = strlen(prefix0) + 16;
-    char *h5path = malloc(pl);
-    snprintf(h5path, pl, o.output ? "%s.h5" : "%s_rft.h5", prefix0);
-    if (cp_output_check_writable(h5path, &m) != CP_OK) {
-        fprintf(stderr, "chemopost rft: output '%s': %s\n", h5path, m.text);
+    R->h5path = malloc(pl);
+    snprintf(R->h5path, pl, o.output ? "%s.h5" : "%s_rft.h5", prefix0);
+    if (cp_output_check_writable(R->h5path, &m) != CP_OK) {
+        fprintf(stderr, "chemopost rft: output '%s': %s\n", R->h5path, m.text);
         return EXIT_IO;
     }
-    char *overrides = NULL;
-    char *text = scenario_text(&o, &overrides);
-    if (!text) {
+    R->text = scenario_text(&o, &R->overrides);
+    if (!R->text) {
         fprintf(stderr, "chemopost rft: cannot read '%s': %s\n", o.scenario, strerror(errno));
         return EXIT_BAD_INPUT;
     }
     const int np = p.n;
-    double *radius = malloc((size_t)np * sizeof *radius);
-    double *pos = malloc((size_t)(3 * np) * sizeof *pos);
-    if (!radius || !pos) {
+    R->radius = malloc((size_t)np * sizeof *R->radius);
+    R->pos = malloc((size_t)(3 * np) * sizeof *R->pos);
+    if (!R->radius || !R->pos) {
         fprintf(stderr, "chemopost rft: out of memory\n");
         return EXIT_BAD_INPUT;
     }
-    for (int i = 0; i < np; i++) radius[i] = q->radius;
+    for (int i = 0; i < np; i++) R->radius[i] = q->radius;
     const char *pnames[1] = {q->name};
     cp_output_info info = {0};
-    info.scenario_text = text;
+    info.scenario_text = R->text;
     info.scenario_source = o.scenario;
-    info.params = dl.items;
-    info.n_params = dl.n;
+    info.params = R->dl.items;
+    info.n_params = R->dl.n;
     info.threads = 1;
     for (int a = 0; a < 3; a++) {
-        info.n[a] = ff.n[a];
-        info.origin[a] = ff.origin[a];
+        info.n[a] = R->ff.n[a];
+        info.origin[a] = R->ff.origin[a];
         info.periodic[a] = 0;
     }
-    info.dx = ff.dx;
+    info.dx = R->ff.dx;
     info.n_posts = 1;
     info.beads = &np;
     info.post_names = pnames;
-    info.bead_radius = radius;
+    info.bead_radius = R->radius;
     char cn[4][CP_NAME_MAX + 32];
     snprintf(cn[0], sizeof cn[0], "post.%s.tip_x", q->name);
     snprintf(cn[1], sizeof cn[1], "post.%s.tip_y", q->name);
@@ -1041,104 +1066,101 @@ static int cmd_rft(int argc, char **argv)
                                 {cn[0], "m", tipd}, {cn[1], "m", tipd}, {cn[2], "m", tipd},
                                 {cn[3], "m", "polygon length of the filament (L held by the "
                                  "length penalty)"}};
-    cp_output *out = NULL;
-    st = cp_output_create(&out, h5path, &info, &m);
-    if (st == CP_OK) st = cp_output_define_timeseries(out, cols, 5, &m);
-    if (st == CP_OK) st = cp_output_attr_str(out, "/", "overrides", overrides, &m);
-    if (st == CP_OK) st = cp_output_attr_str(out, "/", "model", "rft", &m);
-    if (st == CP_OK) st = cp_output_attr_f64(out, "parameters", "transient", sc->transient, &m);
-    if (st == CP_OK) st = cp_output_attr_str(out, "parameters", "transient.unit", "s", &m);
+    st = cp_output_create(&R->out, R->h5path, &info, &m);
+    if (st == CP_OK) st = cp_output_define_timeseries(R->out, cols, 5, &m);
+    if (st == CP_OK) st = cp_output_attr_str(R->out, "/", "overrides", R->overrides, &m);
+    if (st == CP_OK) st = cp_output_attr_str(R->out, "/", "model", "rft", &m);
+    if (st == CP_OK) st = cp_output_attr_f64(R->out, "parameters", "transient", sc->transient, &m);
+    if (st == CP_OK) st = cp_output_attr_str(R->out, "parameters", "transient.unit", "s", &m);
     {
         struct { const char *k; double v; } a[] = {
-            {"snapshot", (double)ff.snapshot}, {"snapshot_time_s", ff.time},
-            {"snapshot_step", (double)ff.step}, {"u_max_m_per_s", ff.u_max},
+            {"snapshot", (double)R->ff.snapshot}, {"snapshot_time_s", R->ff.time},
+            {"snapshot_step", (double)R->ff.step}, {"u_max_m_per_s", R->ff.u_max},
             {"L_m", L}, {"a_m", q->radius}, {"eps", eps}, {"B_N_m2", B}, {"eta_Pa_s", eta},
             {"M0_m_per_N_s", M0}, {"zeta", p.zeta}, {"alpha", p.alpha}, {"points", (double)p.n},
             {"dt_s", p.dt}, {"dt_max_s", cp_rft_dt_max(&p)}, {"elastic_time_s", t_el},
             {"anchor_x_m", p.anchor[0]}, {"anchor_y_m", p.anchor[1]}, {"anchor_z_m", p.anchor[2]}};
         for (size_t i = 0; st == CP_OK && i < sizeof a / sizeof a[0]; i++)
-            st = cp_output_attr_f64(out, "rft", a[i].k, a[i].v, &m);
-        if (st == CP_OK) st = cp_output_attr_str(out, "rft", "flow_file", flow, &m);
-        if (st == CP_OK) st = cp_output_attr_str(out, "rft", "post", q->name, &m);
+            st = cp_output_attr_f64(R->out, "rft", a[i].k, a[i].v, &m);
+        if (st == CP_OK) st = cp_output_attr_str(R->out, "rft", "flow_file", flow, &m);
+        if (st == CP_OK) st = cp_output_attr_str(R->out, "rft", "post", q->name, &m);
         if (st == CP_OK)
-            st = cp_output_attr_str(out, "rft", "about",
+            st = cp_output_attr_str(R->out, "rft", "about",
                                     "resistive-force theory filament (kernels/rft.h, paper eqs "
                                     "9-13) clamped at the floor in the frozen flow of the snapshot "
                                     "(trilinear, no-slip walls)", &m);
     }
     if (st != CP_OK) {
         fprintf(stderr, "chemopost rft: I/O error: %s\n", m.text);
-        cp_output_close(&out, NULL);
+        cp_output_close(&R->out, NULL);
         return EXIT_IO;
     }
-    printf("output: %s\n", h5path);
+    printf("output: %s\n", R->h5path);
 
     /* integrate */
     double row[5];
     for (long k = 0; k < rows; k++) {
-        if (k > 0 && (st = cp_rft_run(rf, nsub, &m)) != CP_OK) break;
-        const double *x = cp_rft_positions(rf);
-        memcpy(pos, x, (size_t)(3 * np) * sizeof *pos);
+        if (k > 0 && (st = cp_rft_run(R->rf, nsub, &m)) != CP_OK) break;
+        const double *x = cp_rft_positions(R->rf);
+        memcpy(R->pos, x, (size_t)(3 * np) * sizeof *R->pos);
         double tip[3];
-        cp_rft_tip(rf, tip);
+        cp_rft_tip(R->rf, tip);
         const double tk = (double)k * out_int;
         row[0] = tk;
         row[1] = tip[0];
         row[2] = tip[1];
         row[3] = tip[2];
-        row[4] = cp_rft_length(rf);
-        st = cp_output_write_beads(out, k * sc->output_every, tk, pos, &m);
-        if (st == CP_OK) st = cp_output_append_row(out, row, &m);
+        row[4] = cp_rft_length(R->rf);
+        st = cp_output_write_beads(R->out, k * sc->output_every, tk, R->pos, &m);
+        if (st == CP_OK) st = cp_output_append_row(R->out, row, &m);
         if (st != CP_OK) {
             fprintf(stderr, "chemopost rft: I/O error: %s\n", m.text);
-            cp_output_close(&out, NULL);
+            cp_output_close(&R->out, NULL);
             return EXIT_IO;
         }
     }
     if (st == CP_OK) { /* the rest of the duration after the last row */
         long rem = lround((duration - (double)(rows - 1) * out_int) / p.dt);
-        if (rem > 0) st = cp_rft_run(rf, rem, &m);
+        if (rem > 0) st = cp_rft_run(R->rf, rem, &m);
     }
     if (st != CP_OK) {
         fprintf(stderr, "chemopost rft: the filament became unstable at t = %.6g s: %s\n",
-                cp_rft_time(rf), m.text);
-        cp_output_close(&out, NULL);
+                cp_rft_time(R->rf), m.text);
+        cp_output_close(&R->out, NULL);
         return EXIT_UNSTABLE;
     }
     double tip[3];
-    cp_rft_tip(rf, tip);
+    cp_rft_tip(R->rf, tip);
     printf("done: %ld steps (t = %g s), tip (%.6g, %.6g, %.6g) m, length error %.2e\n",
-           cp_rft_steps(rf), cp_rft_time(rf), tip[0], tip[1], tip[2],
-           cp_rft_length(rf) / L - 1);
+           cp_rft_steps(R->rf), cp_rft_time(R->rf), tip[0], tip[1], tip[2],
+           cp_rft_length(R->rf) / L - 1);
     /* the analysis of chemopost run, on the theory's tip height */
     sc->posts[ip].enzyme = -1; /* a coated post named by --post is analysed too */
-    analyse(sc, out, h5path, ip);
-    if (cp_output_close(&out, &m) != CP_OK) {
+    analyse(sc, R->out, R->h5path, ip);
+    if (cp_output_close(&R->out, &m) != CP_OK) {
         fprintf(stderr, "chemopost rft: I/O error: %s\n", m.text);
         return EXIT_IO;
     }
     if (!o.no_plot) {
         if (!have_matplotlib()) {
             printf("note: %s with matplotlib, h5py and numpy not found: no figures (draw them "
-                   "later with chemopost plot %s)\n", PYTHON, h5path);
+                   "later with chemopost plot %s)\n", PYTHON, R->h5path);
         } else {
-            char *args[1] = {h5path};
+            char *args[1] = {R->h5path};
             int prc = run_plot(1, args);
             if (prc != 0) printf("note: the plot script exited with status %d\n", prc);
         }
     }
-    cp_rft_destroy(&rf);
-    cp_flowfield_free(&ff);
-    free(radius);
-    free(pos);
-    free(text);
-    free(overrides);
-    free(h5path);
-    free(rest);
-    free(o.sets);
-    cp_derived_list_free(&dl);
-    cp_scenario_destroy(&sc);
     return 0;
+}
+
+static int cmd_rft(int argc, char **argv)
+{
+    rft_res R;
+    memset(&R, 0, sizeof R);
+    int rc = rft_body(argc, argv, &R);
+    rft_cleanup(&R);
+    return rc;
 }
 
 int main(int argc, char **argv)

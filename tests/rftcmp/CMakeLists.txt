@@ -6,7 +6,6 @@ if(TARGET chemopost AND CP_PYTHON)
            COMMAND ${CP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_rftcmp.py
                    --exe $<TARGET_FILE:chemopost> --src ${CMAKE_SOURCE_DIR}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/work)
-  # error exits return without freeing (as for run_errors, issue 9)
-  set_tests_properties(rftcmp_layout PROPERTIES LABELS unit TIMEOUT 60
-                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  # chemopost rft frees everything on its error exits too: leak-checked under Asan
+  set_tests_properties(rftcmp_layout PROPERTIES LABELS unit TIMEOUT 60)
 endif()
