@@ -211,6 +211,17 @@ cp_status cp_output_check_writable(const char *path, cp_msg *msg)
     return CP_OK;
 }
 
+/* First HDF5 call of a writer. H5dont_atexit: HDF5 1.10.8 segfaults in its atexit
+ * termination (H5F__close_cb) when an H5Fclose had failed (disk full), which turned exit 4
+ * into a SIGSEGV (tests/run/test_faults.py diskfull). Every writer closes its file itself
+ * and every append is flushed, so nothing is lost by skipping that termination. No-op once
+ * the library is initialised. Then: no automatic error stack printing. */
+static void h5_start(void)
+{
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
 /* ---- create ---------------------------------------------------------------- */
 static cp_status write_root(cp_output *o, const cp_output_info *in, cp_msg *msg)
 {
@@ -367,7 +378,7 @@ cp_status cp_output_create(cp_output **out, const char *path, const cp_output_in
         return cp_fail(msg, CP_ERR_PARAM, "output: %d posts need beads[] and bead_radius[]",
                        in->n_posts);
     CP_TRY(cp_output_check_writable(path, msg));
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    h5_start();
 
     cp_output *o = calloc(1, sizeof *o);
     if (!o) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
@@ -829,7 +840,7 @@ cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_in
     *out = NULL;
     if (!in || !cols || ncols < 1 || rows < 0 || frames < 0 || snapshots < 0)
         return cp_fail(msg, CP_ERR_PARAM, "output: bad arguments to reopen '%s'", path);
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    h5_start();
     cp_output *o = calloc(1, sizeof *o);
     if (!o) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
     o->file = o->pos_value = o->pos_step = o->pos_time = -1;

@@ -1,7 +1,7 @@
 # tests/run: the chemopost program end to end (Python 3 + h5py from Debian).
 # Cases: errors (exit codes and messages), golden (time series vs golden_small.csv),
 # threads (1 vs 2 threads bitwise), restart (SIGKILL + --restart bitwise), layout
-# (XDMF references, H5MD groups, /analysis).
+# (XDMF references, H5MD groups, /analysis); faults_* in test_faults.py.
 if(TARGET chemopost AND CP_PYTHON)
   foreach(case errors golden threads restart layout)
     add_test(NAME run_${case}
@@ -15,4 +15,16 @@ if(TARGET chemopost AND CP_PYTHON)
   # them at exit, but LeakSanitizer would turn exit codes 2/3/4 into 1. Known
   # and noted (issue 9); the successful paths are leak-checked by the others.
   set_tests_properties(run_errors PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  # Faults (issue 9): random SIGKILLs + restarts (bitwise vs uninterrupted), disk full on a
+  # 256 KiB tmpfs and a read-only mount (root only; SKIP lines otherwise). test_faults.py.
+  foreach(case kills diskfull readonly)
+    add_test(NAME run_faults_${case}
+             COMMAND ${CP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.py
+                     --exe $<TARGET_FILE:chemopost> --src ${CMAKE_SOURCE_DIR}
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/work_faults_${case} ${case})
+    set_tests_properties(run_faults_${case} PROPERTIES LABELS unit TIMEOUT 120)
+  endforeach()
+  # exit 4 paths return without freeing (as run_errors)
+  set_tests_properties(run_faults_diskfull run_faults_readonly
+                       PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()

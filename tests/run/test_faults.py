@@ -1,0 +1,346 @@
+#!/usr/bin/python3
+"""tests/run: faults of the whole chemopost program (CTest, label unit; issue 9 "Faults").
+
+usage: test_faults.py --exe CHEMOPOST --src SOURCE_DIR --work DIR CASE
+CASE: kills    | SIGKILL at 5 random moments (fixed seed) of a small.ini run with output every
+                 2 steps, checkpoints every 10, snapshots every 50; after each kill the run file
+                 opens and its time series is consistent, the checkpoint is absent or accepted by
+                 --restart; the run is continued after each kill and ends bitwise identical to an
+                 uninterrupted run (checkpoint bytes, time series, trajectories, snapshots)
+      diskfull | the run file on a 256 KiB tmpfs (root only, else SKIP): exit 4 naming the
+                 file, the rows and snapshots written before are intact; the same for a
+                 checkpoint that does not fit (no .tmp left)
+      readonly | output into a read-only mount (root ignores permission bits; a chmod 555
+                 folder when not root): refused before running, exit 4, nothing written, also
+                 with --restart
+
+Each check prints a PASS / FAIL / SKIP line (SKIP counts as passed); the case ends with
+"N passed, N failed" and exits 1 if any check failed.
+"""
+import argparse
+import os
+import random
+import shutil
+import signal
+import struct
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+import zlib
+
+import h5py
+import numpy as np
+
+PASSED = 0
+FAILED = 0
+
+
+def check(ok, what):
+    global PASSED, FAILED
+    if ok:
+        PASSED += 1
+        print("PASS " + what)
+    else:
+        FAILED += 1
+        print("FAIL " + what)
+    sys.stdout.flush()
+
+
+def skip(what):
+    global PASSED
+    PASSED += 1
+    print("SKIP " + what)
+
+
+def run(exe, *args, cwd=None, timeout=100):
+    p = subprocess.run([exe, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    return p.returncode, p.stdout, p.stderr
+
+
+def fresh(d):
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+    return d
+
+
+def small(src):
+    return os.path.join(src, "tests", "run", "small.ini")
+
+
+def datasets(path, prefixes=("timeseries/", "particles/posts/position", "fields/")):
+    out = {}
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and name.startswith(prefixes):
+                out[name] = obj[()]
+        f.visititems(visit)
+    return out
+
+
+def series_state(path):
+    """(ok, rows, why): the run file opens and its time series is consistent."""
+    try:
+        with h5py.File(path, "r") as f:
+            g = f["timeseries"]
+            cols = [c.decode() if isinstance(c, bytes) else str(c) for c in g.attrs["columns"]]
+            lens = {c: g[c].shape[0] for c in cols}
+            t = g["time"][:]
+    except Exception as e:  # noqa: BLE001
+        return False, -1, f"does not open: {e}"
+    if len(set(lens.values())) != 1:
+        return False, len(t), f"columns of different lengths {sorted(set(lens.values()))}"
+    if len(t) > 1 and not np.all(np.diff(t) > 0):
+        return False, len(t), "time not strictly increasing"
+    return True, len(t), ""
+
+
+def ckpt_complete(path):
+    """'' if PATH is a complete checkpoint (driver/checkpoint.h: header magic, trailer with the
+    file size and the CRC-32 of every byte before it), else why not."""
+    b = open(path, "rb").read()
+    if len(b) < 96 or b[:8] != b"CPCHKPT\0":
+        return f"no header ({len(b)} bytes)"
+    t = b[-32:]
+    if t[:8] != b"CPCKEND\0":
+        return "no trailer"
+    _, size, crc, tcrc = struct.unpack("<QQII", t[8:32])
+    if size != len(b):
+        return f"trailer says {size} bytes, file has {len(b)}"
+    if zlib.crc32(b[:-32]) != crc or zlib.crc32(t[:28]) != tcrc:
+        return "CRC-32 mismatch"
+    return ""
+
+
+# ---- kills: SIGKILL at random moments, restart after each, compare bitwise -------------------
+FAST = ["--set", "run.output_interval=0.00334 s", "--set", "run.checkpoint_interval=0.0167 s",
+        "--set", "run.snapshot_interval=0.0835 s"]
+COMMON = ["--no-plot", "--quiet", "--threads", "1"]
+
+
+def case_kills(a):
+    w = fresh(a.work)
+    ref, cut = os.path.join(w, "ref"), os.path.join(w, "cut")
+    t0 = time.time()
+    rc, out, err = run(a.exe, "run", small(a.src), *FAST, "--output", ref, *COMMON, cwd=w)
+    t_ref = time.time() - t0
+    check(rc == 0, "uninterrupted run exits 0 (%.1f s)" % t_ref + ("" if rc == 0 else ": " + err))
+    if rc != 0:
+        return
+    rng = random.Random(20269)
+    kills, restarts, segments = 0, 0, 0
+    while kills < 5 and segments < 12:
+        segments += 1
+        ck = cut + ".ckpt"
+        args = ["run", small(a.src), *FAST, "--output", cut, *COMMON]
+        resumed = os.path.exists(ck)
+        if resumed:
+            args += ["--restart", ck]
+        delay = rng.uniform(0.05, min(0.5, 0.2 * t_ref))
+        p = subprocess.Popen([a.exe, *args], cwd=w, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.PIPE, text=True)
+        time.sleep(delay)
+        if p.poll() is not None:
+            err = p.stderr.read()
+            check(p.returncode == 0, f"segment {segments} ({'restart' if resumed else 'fresh'}) "
+                  f"finished before its kill at {delay:.2f} s, exit {p.returncode} {err.strip()[:200]}")
+            break
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        p.stderr.close()
+        kills += 1
+        restarts += resumed
+        what = f"kill {kills} at {delay:.3f} s into a {'restarted' if resumed else 'fresh'} run"
+        if os.path.exists(cut + ".h5"):
+            ok, rows, why = series_state(cut + ".h5")
+            check(ok, f"{what}: run file opens, time series consistent ({rows} rows){' ' + why if why else ''}")
+        else:
+            check(not os.path.exists(ck), f"{what}: no run file yet and no checkpoint")
+        if os.path.exists(ck):
+            # complete = accepted by --restart (whole-file CRC checked before parsing); the
+            # continuation itself is the next segment
+            why = ckpt_complete(ck)
+            check(not why, f"{what}: checkpoint complete ({os.path.getsize(ck)} bytes: magic, "
+                  "size, whole-file CRC-32)" + (f": {why}" if why else "") + "; --restart next")
+        else:
+            check(True, f"{what}: no checkpoint yet (killed before the first)")
+    check(kills == 5, f"5 SIGKILLs delivered ({kills}, {restarts} into restarted runs)")
+    # finish: restart from the last checkpoint (or run afresh) to the end
+    args = ["run", small(a.src), *FAST, "--output", cut, *COMMON]
+    if os.path.exists(cut + ".ckpt"):
+        args += ["--restart", cut + ".ckpt"]
+    rc, out, err = run(a.exe, *args, cwd=w)
+    check(rc == 0 and ("restart:" in out or "--restart" not in args),
+          "final restart runs to the end, exit 0" + ("" if rc == 0 else f" (rc {rc}: {err.strip()[:300]})"))
+    if rc != 0:
+        return
+    a_ck = open(ref + ".ckpt", "rb").read()
+    b_ck = open(cut + ".ckpt", "rb").read()
+    check(a_ck == b_ck, f"final checkpoint bitwise identical to the uninterrupted run ({len(a_ck)} bytes)")
+    da, db = datasets(ref + ".h5"), datasets(cut + ".h5")
+    bad = [k for k in da if k not in db or da[k].dtype != db[k].dtype or not np.array_equal(da[k], db[k])]
+    extra = [k for k in db if k not in da]
+    check(not bad and not extra, f"{len(da)} time-series/trajectory/snapshot datasets bitwise identical"
+          + (f" (differ: {bad[:4]}, extra: {extra[:4]})" if bad or extra else ""))
+    ok, rows, why = series_state(cut + ".h5")
+    check(ok and rows == 1001, f"time series complete: {rows} rows (1001 expected) {why}")
+    xmf_ok = os.path.exists(cut + ".xmf") and not os.path.exists(cut + ".xmf.tmp")
+    try:
+        ET.parse(cut + ".xmf")
+    except Exception:  # noqa: BLE001
+        xmf_ok = False
+    check(xmf_ok, "XDMF index parses, no .xmf.tmp left")
+
+
+# ---- diskfull: run file / checkpoint on a tiny tmpfs -------------------------------------
+def try_mount(d, opts):
+    if os.geteuid() != 0:
+        return "not root"
+    p = subprocess.run(["mount", "-t", "tmpfs", "-o", opts, "tmpfs", d], capture_output=True, text=True)
+    return None if p.returncode == 0 else (p.stderr.strip() or f"mount exit {p.returncode}")
+
+
+def umount(d):
+    subprocess.run(["umount", d], capture_output=True)
+
+
+SNAPPY = ["--set", "run.output_interval=0.00334 s", "--set", "run.snapshot_interval=0.0334 s"]
+
+
+def case_diskfull(a):
+    w = fresh(a.work)
+    ref = os.path.join(w, "ref")
+    rc, out, err = run(a.exe, "run", small(a.src), *SNAPPY, "--set", "run.checkpoint_interval=0 s",
+                       "--output", ref, *COMMON, cwd=w)
+    check(rc == 0, "reference run (no checkpoints) on the normal disk exits 0")
+    if rc != 0:
+        return
+    dref = datasets(ref + ".h5")
+    mnt = os.path.join(w, "tiny")
+    os.makedirs(mnt)
+    why = try_mount(mnt, "size=256k")
+    if why:
+        skip(f"disk full: cannot mount a tmpfs ({why})")
+        return
+    try:
+        # 1: the run file fills the disk (no checkpoints)
+        p = os.path.join(mnt, "full")
+        rc, out, err = run(a.exe, "run", small(a.src), *SNAPPY, "--set", "run.checkpoint_interval=0 s",
+                           "--output", p, *COMMON, cwd=w)
+        check(rc == 4, f"run file fills the disk: exit 4 (I/O), got {rc}")
+        check(p + ".h5" in err and ("No space left" in err or "I/O error" in err),
+              "message names the run file and the cause: " + err.strip().splitlines()[0][:160]
+              if err.strip() else "message names the run file (stderr empty)")
+        ok, rows, why = series_state(p + ".h5")
+        check(ok and rows >= 1, f"earlier output readable with h5py: {rows} rows, consistent {why}")
+        if ok:
+            # the snapshot being written when the disk filled may be left half-written (its
+            # datasets pointing past the end of the file; HDF5 cannot roll back): compare the
+            # rows, the trajectories and the snapshots the XDMF index lists (complete ones)
+            import re
+            listed = sorted(set(re.findall(r"full\.h5:/?(fields/\d+)/", open(p + ".xmf").read())))
+            bad, nsnap = [], 0
+            with h5py.File(p + ".h5", "r") as f:
+                names = ["timeseries/" + c for c in f["timeseries"]] + \
+                        ["particles/posts/position/" + k for k in ("value", "step", "time")]
+                for g in listed:
+                    names += [g + "/" + d for d in f[g]]
+                nsnap_file = len(f["fields"])
+                for k in names:
+                    try:
+                        v, r = f[k][()], dref[k]
+                    except Exception as e:  # noqa: BLE001
+                        bad.append(f"{k} ({e})")
+                        continue
+                    if k.startswith("fields/"):
+                        ok_k = np.array_equal(v, r)
+                    else:
+                        ok_k = v.shape[0] <= r.shape[0] and np.array_equal(v, r[:v.shape[0]])
+                    if not ok_k:
+                        bad.append(k)
+            check(listed and not bad, f"the {rows} rows and the {len(listed)} snapshots the XDMF lists "
+                  "read back bitwise those of the reference run" + (f" (differ: {bad[:4]})" if bad else ""))
+            check(nsnap_file - len(listed) <= 1, f"at most one snapshot (the one in flight) beyond the "
+                  f"XDMF index: {nsnap_file} in the file, {len(listed)} listed")
+        xmf = p + ".xmf"
+        try:
+            ET.parse(xmf)
+            xok = True
+        except Exception:  # noqa: BLE001
+            xok = False
+        check(xok and not os.path.exists(xmf + ".tmp"), "XDMF index still parses, no .xmf.tmp left")
+        for f in os.listdir(mnt):
+            os.unlink(os.path.join(mnt, f))
+        # 2: a checkpoint (275 KB for small.ini) that does not fit
+        p = os.path.join(mnt, "ck")
+        rc, out, err = run(a.exe, "run", small(a.src), "--output", p, *COMMON, cwd=w)
+        check(rc == 4 and p + ".ckpt" in err,
+              f"checkpoint does not fit: exit 4 naming the .ckpt (rc {rc}: {err.strip()[:160]})")
+        check(not os.path.exists(p + ".ckpt.tmp") and not os.path.exists(p + ".ckpt"),
+              "no .ckpt.tmp and no partial .ckpt left")
+        ok, rows, why = series_state(p + ".h5")
+        check(ok and rows >= 1, f"run file readable after the failed checkpoint ({rows} rows) {why}")
+    finally:
+        umount(mnt)
+
+
+# ---- readonly: output folder on a read-only mount -----------------------------------------
+def case_readonly(a):
+    w = fresh(a.work)
+    ro = os.path.join(w, "ro")
+    os.makedirs(ro)
+    mounted = False
+    if os.geteuid() == 0:
+        why = try_mount(ro, "ro,size=64k")
+        mounted = why is None
+        if not mounted:
+            skip(f"read-only mount not permitted ({why}); testing a chmod 555 folder only")
+    if not mounted:
+        if os.geteuid() == 0:
+            return  # root ignores permission bits: nothing meaningful left to test
+        os.chmod(ro, 0o555)
+    try:
+        p = os.path.join(ro, "run")
+        t0 = time.time()
+        rc, out, err = run(a.exe, "run", small(a.src), "--output", p, *COMMON, cwd=w)
+        dt = time.time() - t0
+        kind = "read-only tmpfs" if mounted else "chmod 555 folder"
+        check(rc == 4 and ro in err and ("Read-only" in err or "Permission" in err),
+              f"{kind}: exit 4, message names the folder and the cause (rc {rc}: {err.strip()[:160]})")
+        check(os.listdir(ro) == [], f"{kind}: nothing written (not even the probe)")
+        check("step " not in err and dt < 10, f"{kind}: refused before running ({dt:.2f} s)")
+        # a good checkpoint elsewhere, then --restart into the read-only folder
+        good = os.path.join(w, "good")
+        short = ["--set", "run.duration=0.0668 s", "--set", "run.checkpoint_interval=0.0334 s",
+                 "--set", "analysis.transient=0 s"]
+        rc0, _, _ = run(a.exe, "run", small(a.src), *short, "--output", good, *COMMON, cwd=w)
+        rc, out, err = run(a.exe, "run", small(a.src), *short, "--output", p, "--restart",
+                           good + ".ckpt", *COMMON, cwd=w)
+        check(rc0 == 0 and rc == 4 and os.listdir(ro) == [],
+              f"{kind}: --restart into it refused too, exit 4, nothing written (rc {rc})")
+    finally:
+        if mounted:
+            umount(ro)
+        else:
+            os.chmod(ro, 0o755)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--exe", required=True)
+    ap.add_argument("--src", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("case", choices=["kills", "diskfull", "readonly"])
+    a = ap.parse_args()
+    a.exe = os.path.abspath(a.exe)
+    a.src = os.path.abspath(a.src)
+    a.work = os.path.abspath(a.work)
+    t0 = time.time()
+    globals()["case_" + a.case](a)
+    print(f"{a.case}: {time.time() - t0:.1f} s")
+    print(f"{PASSED} passed, {FAILED} failed")
+    sys.exit(1 if FAILED else 0)
+
+
+if __name__ == "__main__":
+    main()
