@@ -4,7 +4,10 @@
 usage: test_faults.py --exe CHEMOPOST --src SOURCE_DIR --work DIR CASE
 CASE: kills    | SIGKILL at 5 random moments (fixed seed) of a small.ini run with output every
                  2 steps, checkpoints every 10, snapshots every 50; after each kill the run file
-                 opens and its time series is consistent, the checkpoint is absent or accepted by
+                 opens and its time series is consistent (time strictly increasing; columns of
+                 one length, except that a kill inside a row's H5Fflush may leave that one row
+                 in only some columns: HDF5 has no atomic multi-dataset append; a NOTE line says
+                 so), the checkpoint is absent or complete (CRC) and accepted by
                  --restart; the run is continued after each kill and ends bitwise identical to an
                  uninterrupted run (checkpoint bytes, time series, trajectories, snapshots)
       diskfull | the run file on a 256 KiB tmpfs (root only, else SKIP): exit 4 naming the
@@ -78,8 +81,10 @@ def datasets(path, prefixes=("timeseries/", "particles/posts/position", "fields/
     return out
 
 
-def series_state(path):
-    """(ok, rows, why): the run file opens and its time series is consistent."""
+def series_state(path, torn_ok=False):
+    """(ok, rows, why): the run file opens and its time series is consistent: every column the
+    same length (torn_ok: lengths may differ by one, the row being flushed when SIGKILL came),
+    time strictly increasing over the rows all columns hold."""
     try:
         with h5py.File(path, "r") as f:
             g = f["timeseries"]
@@ -88,11 +93,19 @@ def series_state(path):
             t = g["time"][:]
     except Exception as e:  # noqa: BLE001
         return False, -1, f"does not open: {e}"
-    if len(set(lens.values())) != 1:
-        return False, len(t), f"columns of different lengths {sorted(set(lens.values()))}"
+    lo, hi = min(lens.values()), max(lens.values())
+    why = ""
+    if hi != lo:
+        why = f"columns of lengths {lo}..{hi}"
+        if not (torn_ok and hi - lo == 1):
+            return False, lo, why
+        print(f"NOTE torn row: {sum(v == hi for v in lens.values())} of {len(lens)} columns hold row "
+              f"{hi - 1}, the others end at {lo} rows (killed inside that row's flush)")
+        why += " (one torn row)"
+    t = t[:lo]
     if len(t) > 1 and not np.all(np.diff(t) > 0):
-        return False, len(t), "time not strictly increasing"
-    return True, len(t), ""
+        return False, lo, "time not strictly increasing"
+    return True, lo, why
 
 
 def ckpt_complete(path):
@@ -152,7 +165,7 @@ def case_kills(a):
         restarts += resumed
         what = f"kill {kills} at {delay:.3f} s into a {'restarted' if resumed else 'fresh'} run"
         if os.path.exists(cut + ".h5"):
-            ok, rows, why = series_state(cut + ".h5")
+            ok, rows, why = series_state(cut + ".h5", torn_ok=True)
             check(ok, f"{what}: run file opens, time series consistent ({rows} rows){' ' + why if why else ''}")
         else:
             check(not os.path.exists(ck), f"{what}: no run file yet and no checkpoint")
