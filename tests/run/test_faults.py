@@ -104,7 +104,9 @@ def series_state(path, torn_ok=False):
         why += " (one torn row)"
     t = t[:lo]
     if len(t) > 1 and not np.all(np.diff(t) > 0):
-        return False, lo, "time not strictly increasing"
+        i = int(np.argmin(np.diff(t) > 0))
+        return False, lo, (f"time not strictly increasing: rows {i}, {i + 1} of {lo}: "
+                           f"{t[i]:.9g}, {t[i + 1]:.9g} s")
     return True, lo, why
 
 
@@ -166,6 +168,8 @@ def case_kills(a):
         what = f"kill {kills} at {delay:.3f} s into a {'restarted' if resumed else 'fresh'} run"
         if os.path.exists(cut + ".h5"):
             ok, rows, why = series_state(cut + ".h5", torn_ok=True)
+            if not ok and os.path.exists(cut + ".h5"):
+                shutil.copy(cut + ".h5", cut + f".kill{kills}.h5")
             check(ok, f"{what}: run file opens, time series consistent ({rows} rows){' ' + why if why else ''}")
         else:
             check(not os.path.exists(ck), f"{what}: no run file yet and no checkpoint")
