@@ -254,8 +254,12 @@ def case_diskfull(a):
         rc, out, err = run(a.exe, "run", small(a.src), *SNAPPY, "--set", "run.checkpoint_interval=0 s",
                            "--output", p, *COMMON, cwd=w)
         check(rc == 4, f"run file fills the disk: exit 4 (I/O), got {rc}")
-        check(p + ".h5" in err and ("No space left" in err or "I/O error" in err),
-              "message names the run file and the cause: " + err.strip().splitlines()[0][:160]
+        # which file hits the limit first depends on the snapshot size (float fills it while
+        # rewriting the XDMF index): the message must name one of the run's files and the cause
+        check((p + ".h5" in err or p + ".xmf" in err)
+              and ("No space left" in err or "I/O error" in err or "Input/output error" in err),
+              "message names the run file (or its XDMF index) and the cause: "
+              + err.strip().splitlines()[0][:160]
               if err.strip() else "message names the run file (stderr empty)")
         ok, rows, why = series_state(p + ".h5")
         check(ok and rows >= 1, f"earlier output readable with h5py: {rows} rows, consistent {why}")
