@@ -24,23 +24,13 @@ import sys
 import h5py
 import numpy as np
 
-PASSED = 0
-FAILED = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'run'))
+from runlib import check, finish, run  # noqa: E402
 
 
-def check(ok, what):
-    global PASSED, FAILED
-    if ok:
-        PASSED += 1
-        print("ok   " + what)
-    else:
-        FAILED += 1
-        print("FAIL " + what)
 
 
-def run(exe, *args, cwd=None, timeout=50):
-    p = subprocess.run([exe, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stdout, p.stderr
+
 
 
 def main():
@@ -193,9 +183,8 @@ def main():
     check(rc == 2 and "--snapshot" in err, "--snapshot x: exit 2")
     check(not os.path.exists(os.path.join(w, "bad.h5")), "no output written for refused inputs")
 
-    print("%d passed, %d failed" % (PASSED, FAILED))
-    return 1 if FAILED else 0
+    finish()
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

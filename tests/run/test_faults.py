@@ -35,40 +35,19 @@ import zlib
 import h5py
 import numpy as np
 
-PASSED = 0
-FAILED = 0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from runlib import check, finish, fresh, run, skip, small  # noqa: E402
 
 
-def check(ok, what):
-    global PASSED, FAILED
-    if ok:
-        PASSED += 1
-        print("PASS " + what)
-    else:
-        FAILED += 1
-        print("FAIL " + what)
-    sys.stdout.flush()
 
 
-def skip(what):
-    global PASSED
-    PASSED += 1
-    print("SKIP " + what)
 
 
-def run(exe, *args, cwd=None, timeout=100):
-    p = subprocess.run([exe, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stdout, p.stderr
 
 
-def fresh(d):
-    shutil.rmtree(d, ignore_errors=True)
-    os.makedirs(d)
-    return d
 
 
-def small(src):
-    return os.path.join(src, "tests", "run", "small.ini")
+
 
 
 def datasets(path, prefixes=("timeseries/", "particles/posts/position", "fields/")):
@@ -269,7 +248,7 @@ def case_diskfull(a):
             # rows, the trajectories and the snapshots the XDMF index lists (complete ones)
             import re
             listed = sorted(set(re.findall(r"full\.h5:/?(fields/\d+)/", open(p + ".xmf").read())))
-            bad, nsnap = [], 0
+            bad = []
             with h5py.File(p + ".h5", "r") as f:
                 names = ["timeseries/" + c for c in f["timeseries"]] + \
                         ["particles/posts/position/" + k for k in ("value", "step", "time")]
@@ -368,8 +347,7 @@ def main():
     t0 = time.time()
     globals()["case_" + a.case](a)
     print(f"{a.case}: {time.time() - t0:.1f} s")
-    print(f"{PASSED} passed, {FAILED} failed")
-    sys.exit(1 if FAILED else 0)
+    finish()
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ status is 1 if any check failed.
 """
 import argparse
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -19,33 +18,17 @@ import time
 import h5py
 import numpy as np
 
-PASSED = 0
-FAILED = 0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from runlib import check, finish, fresh, run, small  # noqa: E402
 
 
-def check(ok, what):
-    global PASSED, FAILED
-    if ok:
-        PASSED += 1
-        print("ok   " + what)
-    else:
-        FAILED += 1
-        print("FAIL " + what)
 
 
-def run(exe, *args, cwd=None, timeout=120):
-    p = subprocess.run([exe, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stdout, p.stderr
 
 
-def fresh(d):
-    shutil.rmtree(d, ignore_errors=True)
-    os.makedirs(d)
-    return d
 
 
-def small(src):
-    return os.path.join(src, "tests", "run", "small.ini")
+
 
 
 # ---- errors: exit codes and messages, nothing written ---------------------------------------
@@ -266,8 +249,7 @@ def main():
     a.src = os.path.abspath(a.src)
     a.work = os.path.abspath(a.work)
     globals()["case_" + a.case](a)
-    print(f"{PASSED} passed, {FAILED} failed")
-    sys.exit(1 if FAILED else 0)
+    finish()
 
 
 if __name__ == "__main__":
