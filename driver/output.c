@@ -364,22 +364,12 @@ static void xmf_path(const char *path, char *out, size_t n)
 
 static cp_status write_xmf(cp_output *o, cp_msg *msg);
 
-cp_status cp_output_create(cp_output **out, const char *path, const cp_output_info *in,
-                           cp_msg *msg)
+/* A new output object for path: names, geometry and the posts of in (their
+ * bead counts must be >= 1). The file itself is the caller's to open. */
+static cp_status output_new(const char *path, const cp_output_info *in, cp_output **out,
+                            cp_msg *msg)
 {
     *out = NULL;
-    if (!in) return cp_fail(msg, CP_ERR_PARAM, "output: no info");
-    for (int i = 0; i < 3; i++)
-        if (in->n[i] < 1)
-            return cp_fail(msg, CP_ERR_PARAM, "output: lattice size %d x %d x %d is empty",
-                           in->n[0], in->n[1], in->n[2]);
-    if (!(in->dx > 0)) return cp_fail(msg, CP_ERR_PARAM, "output: dx = %g m must be > 0", in->dx);
-    if (in->n_posts < 0 || (in->n_posts > 0 && (!in->beads || !in->bead_radius)))
-        return cp_fail(msg, CP_ERR_PARAM, "output: %d posts need beads[] and bead_radius[]",
-                       in->n_posts);
-    CP_TRY(cp_output_check_writable(path, msg));
-    h5_start();
-
     cp_output *o = calloc(1, sizeof *o);
     if (!o) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
     o->file = o->pos_value = o->pos_step = o->pos_time = -1;
@@ -410,6 +400,28 @@ cp_status cp_output_create(cp_output **out, const char *path, const cp_output_in
             else snprintf(o->post_names[p], CP_NAME_MAX, "post%d", p);
         }
     }
+    *out = o;
+    return CP_OK;
+}
+
+cp_status cp_output_create(cp_output **out, const char *path, const cp_output_info *in,
+                           cp_msg *msg)
+{
+    *out = NULL;
+    if (!in) return cp_fail(msg, CP_ERR_PARAM, "output: no info");
+    for (int i = 0; i < 3; i++)
+        if (in->n[i] < 1)
+            return cp_fail(msg, CP_ERR_PARAM, "output: lattice size %d x %d x %d is empty",
+                           in->n[0], in->n[1], in->n[2]);
+    if (!(in->dx > 0)) return cp_fail(msg, CP_ERR_PARAM, "output: dx = %g m must be > 0", in->dx);
+    if (in->n_posts < 0 || (in->n_posts > 0 && (!in->beads || !in->bead_radius)))
+        return cp_fail(msg, CP_ERR_PARAM, "output: %d posts need beads[] and bead_radius[]",
+                       in->n_posts);
+    CP_TRY(cp_output_check_writable(path, msg));
+    h5_start();
+
+    cp_output *o;
+    CP_TRY(output_new(path, in, &o, msg));
 
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (in->libver_latest) H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
@@ -841,33 +853,9 @@ cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_in
     if (!in || !cols || ncols < 1 || rows < 0 || frames < 0 || snapshots < 0)
         return cp_fail(msg, CP_ERR_PARAM, "output: bad arguments to reopen '%s'", path);
     h5_start();
-    cp_output *o = calloc(1, sizeof *o);
-    if (!o) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
-    o->file = o->pos_value = o->pos_step = o->pos_time = -1;
-    snprintf(o->path, sizeof o->path, "%s", path);
-    xmf_path(path, o->xmf, sizeof o->xmf);
-    const char *base = strrchr(path, '/');
-    snprintf(o->h5name, sizeof o->h5name, "%s", base ? base + 1 : path);
-    memcpy(o->n, in->n, sizeof o->n);
-    memcpy(o->origin, in->origin, sizeof o->origin);
-    o->dx = in->dx;
-    o->n_posts = in->n_posts;
+    cp_output *o;
+    CP_TRY(output_new(path, in, &o, msg));
     cp_status s = CP_OK;
-    if (o->n_posts > 0) {
-        o->beads = malloc((size_t)o->n_posts * sizeof *o->beads);
-        o->post_names = calloc((size_t)o->n_posts, sizeof *o->post_names);
-        if (!o->beads || !o->post_names) {
-            cp_output_close(&o, NULL);
-            return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
-        }
-        for (int p = 0; p < o->n_posts; p++) {
-            o->beads[p] = in->beads[p];
-            o->n_beads += in->beads[p];
-            if (in->post_names && in->post_names[p])
-                snprintf(o->post_names[p], CP_NAME_MAX, "%s", in->post_names[p]);
-            else snprintf(o->post_names[p], CP_NAME_MAX, "post%d", p);
-        }
-    }
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
     o->file = H5Fopen(path, H5F_ACC_RDWR, fapl);
