@@ -40,7 +40,13 @@ struct cp_output {
     long snaps;
     char **snap_xml;
     long cap_snaps;
+    /* a new file is built under this name and renamed to path after its first
+     * complete flush (publish): a run killed while creating its file leaves any
+     * earlier file of that name intact and never a half-written one */
+    char creating[PATH_MAX_ + 16];
 };
+
+static cp_status publish(cp_output *o, cp_msg *msg);
 
 /* ---- HDF5 errors -> cp_status ---------------------------------------------- */
 typedef struct {
@@ -220,6 +226,23 @@ static void h5_start(void)
 {
     H5dont_atexit();
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+/* The file format: HDF5 1.8 objects unless latest (see README, crash consistency) */
+static hid_t file_access(int latest)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (latest) H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    else H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
+    return fapl;
+}
+
+/* links of the root group in creation order (for viewers that list them so) */
+static hid_t file_create(void)
+{
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
+    return fcpl;
 }
 
 /* ---- create ---------------------------------------------------------------- */
@@ -423,22 +446,23 @@ cp_status cp_output_create(cp_output **out, const char *path, const cp_output_in
     cp_output *o;
     CP_TRY(output_new(path, in, &o, msg));
 
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    if (in->libver_latest) H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
-    else H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
-    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-    H5Pset_link_creation_order(fcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
-    o->file = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    hid_t fapl = file_access(in->libver_latest), fcpl = file_create();
+    snprintf(o->creating, sizeof o->creating, "%s.creating.tmp", path);
+    o->file = H5Fcreate(o->creating, H5F_ACC_TRUNC, fcpl, fapl);
     H5Pclose(fapl);
     H5Pclose(fcpl);
-    cp_status s = o->file < 0 ? h5_fail(msg, path, "creating the file") : CP_OK;
+    cp_status s = o->file < 0 ? h5_fail(msg, o->creating, "creating the file") : CP_OK;
     if (s == CP_OK) s = write_root(o, in, msg);
     if (s == CP_OK && o->n_posts > 0) s = write_h5md(o, in, msg);
     if (s == CP_OK && H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0)
         s = h5_fail(msg, path, "flushing");
     if (s == CP_OK) s = write_xmf(o, msg);
     if (s != CP_OK) {
+        char tmp[sizeof o->creating];
+        snprintf(tmp, sizeof tmp, "%s", o->creating);
+        o->creating[0] = 0; /* not published */
         cp_output_close(&o, NULL);
+        unlink(tmp);
         return s;
     }
     *out = o;
@@ -499,7 +523,7 @@ cp_status cp_output_append_row(cp_output *o, const double *values, cp_msg *msg)
                 "appending a time-series row");
     o->rows++;
     CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
-    return CP_OK;
+    return publish(o, msg);
 }
 
 cp_status cp_output_write_beads(cp_output *o, long step, double time, const double *pos,
@@ -523,7 +547,7 @@ cp_status cp_output_flush(cp_output *o, cp_msg *msg)
 {
     if (!o) return cp_fail(msg, CP_ERR_STATE, "output: NULL");
     CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
-    return CP_OK;
+    return publish(o, msg);
 }
 
 long cp_output_rows(const cp_output *o) { return o ? o->rows : 0; }
@@ -741,8 +765,18 @@ cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_outp
         }
     }
     H5Gclose(g);
-    CP_H5(e, "writing a snapshot");
-    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
+    if (e >= 0 && H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) e = -1;
+    if (e < 0) {
+        /* (disk full, say) the reason first, then try to unlink the snapshot in
+         * flight so that the file lists whole snapshots only; its space is lost */
+        cp_status s = h5_fail(msg, o->path, "writing a snapshot");
+        char full[80];
+        snprintf(full, sizeof full, "fields/%s", name);
+        if (H5Ldelete(o->file, full, H5P_DEFAULT) >= 0) H5Fflush(o->file, H5F_SCOPE_GLOBAL);
+        H5Eclear2(H5E_DEFAULT);
+        return s;
+    }
+    CP_TRY(publish(o, msg));
     char *xml = snap_xml(o, o->snaps, time, f, nf);
     if (!xml) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
     o->snap_xml[o->snaps++] = xml;
@@ -762,6 +796,9 @@ cp_status cp_output_close(cp_output **op, cp_msg *msg)
         if (H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) s = h5_fail(msg, o->path, "flushing");
         if (H5Fclose(o->file) < 0 && s == CP_OK) s = h5_fail(msg, o->path, "closing");
     }
+    /* even after a failed flush: what the file holds is the run's only copy */
+    cp_status sp = publish(o, msg);
+    if (s == CP_OK) s = sp;
     for (long i = 0; i < o->snaps; i++) free(o->snap_xml[i]);
     free(o->snap_xml);
     free(o->cols);
@@ -845,82 +882,182 @@ static herr_t scan_field(hid_t g, const char *name, const H5L_info_t *info, void
     return 0;
 }
 
-cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_info *in,
-                           const cp_output_column *cols, int ncols, long rows, long frames,
-                           long snapshots, cp_msg *msg)
+/* ---- reopen, crash-safe -----------------------------------------------------
+ * The run file is never modified in place at a restart: it is rebuilt into
+ * PATH.restart.tmp (root attributes, every root object but /fields copied
+ * whole with H5Ocopy, /fields with only the checkpoint's snapshots, time
+ * series and trajectories cut to the checkpoint's counts), synced, and renamed
+ * over PATH. A kill at any moment leaves either the old file or the new one.
+ * (Truncating and deleting in place was not safe: a SIGKILL during it, or
+ * during the first writes after it that reuse the freed space, lost
+ * snapshots the checkpoint counts — seen in CI, tests/run run_faults_kills.)
+ * The copy costs one read and one write of the run file per restart. */
+
+static herr_t copy_attr(hid_t src, const char *name, const H5A_info_t *info, void *data)
 {
-    *out = NULL;
-    if (!in || !cols || ncols < 1 || rows < 0 || frames < 0 || snapshots < 0)
-        return cp_fail(msg, CP_ERR_PARAM, "output: bad arguments to reopen '%s'", path);
-    h5_start();
-    cp_output *o;
-    CP_TRY(output_new(path, in, &o, msg));
-    cp_status s = CP_OK;
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
-    o->file = H5Fopen(path, H5F_ACC_RDWR, fapl);
+    (void)info;
+    hid_t dst = *(hid_t *)data;
+    hid_t a = H5Aopen(src, name, H5P_DEFAULT);
+    if (a < 0) return -1;
+    hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+    hssize_t np = sp < 0 ? -1 : H5Sget_simple_extent_npoints(sp);
+    size_t ts = t < 0 ? 0 : H5Tget_size(t);
+    herr_t e = (t < 0 || np < 0 || ts == 0) ? -1 : 0;
+    void *buf = e < 0 ? NULL : calloc((size_t)(np ? np : 1), ts);
+    if (!buf) e = -1;
+    int vlen = e >= 0 && (H5Tis_variable_str(t) > 0 || H5Tdetect_class(t, H5T_VLEN) > 0);
+    if (e >= 0) e = H5Aread(a, t, buf);
+    if (e >= 0) {
+        hid_t b = H5Acreate2(dst, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+        e = b < 0 ? -1 : H5Awrite(b, t, buf);
+        if (b >= 0) H5Aclose(b);
+        if (vlen) H5Dvlen_reclaim(t, sp, H5P_DEFAULT, buf);
+    }
+    free(buf);
+    if (sp >= 0) H5Sclose(sp);
+    if (t >= 0) H5Tclose(t);
+    H5Aclose(a);
+    return e;
+}
+
+/* Copy object name of src into dst. Groups are rebuilt member by member and
+ * every object's attributes are copied by copy_attr: HDF5 1.10.8's H5Ocopy
+ * dereferences a NULL pointer when it copies dense-stored (> 8) attributes of
+ * variable-length type (the /analysis groups have ~20). */
+static herr_t copy_tree(hid_t src, const char *name, hid_t dst);
+
+static herr_t copy_member(hid_t g, const char *name, const H5L_info_t *info, void *data)
+{
+    (void)info;
+    return copy_tree(g, name, *(hid_t *)data);
+}
+
+static herr_t copy_tree(hid_t src, const char *name, hid_t dst)
+{
+    hid_t so = H5Oopen(src, name, H5P_DEFAULT);
+    if (so < 0) return -1;
+    herr_t e = 0;
+    hid_t dobj = -1;
+    H5I_type_t type = H5Iget_type(so);
+    if (type == H5I_GROUP) {
+        dobj = H5Gcreate2(dst, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        hsize_t idx = 0;
+        e = dobj < 0 ? -1 : H5Literate(so, H5_INDEX_NAME, H5_ITER_INC, &idx, copy_member, &dobj);
+    } else {
+        hid_t ocp = H5Pcreate(H5P_OBJECT_COPY);
+        H5Pset_copy_object(ocp, H5O_COPY_WITHOUT_ATTR_FLAG);
+        e = H5Ocopy(src, name, dst, name, ocp, H5P_DEFAULT);
+        H5Pclose(ocp);
+        if (e >= 0) dobj = H5Oopen(dst, name, H5P_DEFAULT);
+    }
+    hsize_t idx = 0;
+    if (e >= 0) e = dobj < 0 ? -1 : H5Aiterate2(so, H5_INDEX_NAME, H5_ITER_NATIVE, &idx, copy_attr, &dobj);
+    if (dobj >= 0) H5Oclose(dobj);
+    H5Oclose(so);
+    return e;
+}
+
+typedef struct {
+    hid_t dst;
+    char failed[96];
+} copy_ctx;
+
+static herr_t copy_root_link(hid_t g, const char *name, const H5L_info_t *info, void *data)
+{
+    (void)info;
+    copy_ctx *c = data;
+    if (strcmp(name, "fields") == 0) return 0;
+    if (copy_tree(g, name, c->dst) < 0) {
+        snprintf(c->failed, sizeof c->failed, "copying /%s", name);
+        return -1;
+    }
+    return 0;
+}
+
+static int fsync_path(const char *path)
+{
+    int fd = open(path, O_RDONLY);
+    if (fd < 0) return errno;
+    int err = fsync(fd) != 0 && errno != EINVAL ? errno : 0;
+    close(fd);
+    return err;
+}
+
+static cp_status publish(cp_output *o, cp_msg *msg)
+{
+    if (!o->creating[0]) return CP_OK;
+    int err = fsync_path(o->creating);
+    if (err) return cp_fail(msg, CP_ERR_IO, "run file '%s': syncing failed: %s", o->creating, strerror(err));
+    if (rename(o->creating, o->path) != 0)
+        return cp_fail(msg, CP_ERR_IO, "run file: renaming '%s' to '%s' failed: %s", o->creating,
+                       o->path, strerror(errno));
+    o->creating[0] = 0;
+    char dir[PATH_MAX_];
+    dir_of(o->path, dir, sizeof dir);
+    fsync_path(dir); /* some file systems refuse fsync on folders; the rename happened */
+    return CP_OK;
+}
+
+/* Rebuild path into tmp, cut to the counts; index the kept snapshots in o. */
+static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const cp_output_info *in,
+                         const cp_output_column *cols, int ncols, long rows, long frames,
+                         long snapshots, cp_msg *msg)
+{
+    hid_t src = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (src < 0) return h5_fail(msg, path, "opening the file to continue it");
+    hid_t fapl = file_access(in->libver_latest), fcpl = file_create();
+    hid_t dst = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
     H5Pclose(fapl);
-    if (o->file < 0) s = h5_fail(msg, path, "opening the file to continue it");
-    /* time series: truncate every column to rows */
-    o->cols = calloc((size_t)ncols, sizeof *o->cols);
-    if (s == CP_OK && !o->cols) s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
-    for (int i = 0; s == CP_OK && i < ncols; i++) {
-        char nm[600];
-        snprintf(nm, sizeof nm, "timeseries/%s", cols[i].name);
-        o->cols[i] = H5Dopen2(o->file, nm, H5P_DEFAULT);
-        if (o->cols[i] < 0) {
-            s = cp_fail(msg, CP_ERR_IO, "run file '%s' has no column '%s' to continue: is it "
-                        "the run file of this scenario?", path, nm);
-            break;
-        }
-        o->ncols++;
-        hsize_t d = (hsize_t)rows;
-        if (H5Dset_extent(o->cols[i], &d) < 0) s = h5_fail(msg, path, "truncating a time series");
+    H5Pclose(fcpl);
+    cp_status s = CP_OK;
+    if (dst < 0) s = h5_fail(msg, tmp, "creating the continued run file");
+    hid_t sr = -1, dr = -1;
+    if (s == CP_OK) {
+        sr = H5Gopen2(src, "/", H5P_DEFAULT);
+        dr = H5Gopen2(dst, "/", H5P_DEFAULT);
+        hsize_t idx = 0;
+        if (sr < 0 || dr < 0 || H5Aiterate2(sr, H5_INDEX_NAME, H5_ITER_NATIVE, &idx, copy_attr, &dr) < 0)
+            s = h5_fail(msg, path, "copying the root attributes");
     }
-    o->rows = rows;
-    if (s == CP_OK && o->n_posts > 0) {
-        o->pos_value = H5Dopen2(o->file, "particles/posts/position/value", H5P_DEFAULT);
-        o->pos_step = H5Dopen2(o->file, "particles/posts/position/step", H5P_DEFAULT);
-        o->pos_time = H5Dopen2(o->file, "particles/posts/position/time", H5P_DEFAULT);
-        if (o->pos_value < 0 || o->pos_step < 0 || o->pos_time < 0)
-            s = h5_fail(msg, path, "opening /particles/posts/position");
-        hsize_t d3[3] = {(hsize_t)frames, (hsize_t)o->n_beads, 3}, d1 = (hsize_t)frames;
-        if (s == CP_OK && (H5Dset_extent(o->pos_value, d3) < 0 || H5Dset_extent(o->pos_step, &d1) < 0 ||
-                           H5Dset_extent(o->pos_time, &d1) < 0))
-            s = h5_fail(msg, path, "truncating the bead trajectories");
+    if (s == CP_OK) {
+        copy_ctx c = {dr, ""};
+        hsize_t idx = 0;
+        if (H5Literate(sr, H5_INDEX_NAME, H5_ITER_INC, &idx, copy_root_link, &c) < 0)
+            s = h5_fail(msg, path, c.failed[0] ? c.failed : "listing the root group");
     }
-    o->frames = frames;
-    /* snapshots: drop those after the checkpoint, index the rest again */
-    if (s == CP_OK && H5Lexists(o->file, "fields", H5P_DEFAULT) > 0) {
-        hid_t F = H5Gopen2(o->file, "fields", H5P_DEFAULT);
-        for (long i = snapshots;; i++) {
-            char nm[32];
-            snprintf(nm, sizeof nm, "%06ld", i);
-            if (H5Lexists(F, nm, H5P_DEFAULT) <= 0) break;
-            if (H5Ldelete(F, nm, H5P_DEFAULT) < 0) {
-                s = h5_fail(msg, path, "removing a snapshot after the checkpoint");
-                break;
-            }
-        }
+    /* the checkpoint's snapshots */
+    if (s == CP_OK && snapshots > 0 && H5Lexists(src, "fields", H5P_DEFAULT) <= 0)
+        s = cp_fail(msg, CP_ERR_IO, "run file '%s' has no /fields but the checkpoint counts %ld "
+                    "snapshots", path, snapshots);
+    if (s == CP_OK && snapshots > 0) {
+        hid_t SF = H5Gopen2(src, "fields", H5P_DEFAULT);
+        hid_t DF = H5Gcreate2(dst, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        if (SF < 0 || DF < 0) s = h5_fail(msg, path, "opening /fields");
         for (long i = 0; s == CP_OK && i < snapshots; i++) {
             char nm[32];
             snprintf(nm, sizeof nm, "%06ld", i);
-            hid_t g = H5Lexists(F, nm, H5P_DEFAULT) > 0 ? H5Gopen2(F, nm, H5P_DEFAULT) : -1;
-            if (g < 0) {
+            if (H5Lexists(SF, nm, H5P_DEFAULT) <= 0) {
                 s = cp_fail(msg, CP_ERR_IO, "run file '%s': snapshot /fields/%s of the checkpoint "
                             "is missing", path, nm);
                 break;
             }
+            if (copy_tree(SF, nm, DF) < 0) {
+                s = h5_fail(msg, path, "copying a snapshot");
+                break;
+            }
+            hid_t g = H5Gopen2(DF, nm, H5P_DEFAULT);
             double t = 0;
-            hid_t a = H5Aopen(g, "time", H5P_DEFAULT);
+            hid_t a = g < 0 ? -1 : H5Aopen(g, "time", H5P_DEFAULT);
             if (a >= 0) {
                 H5Aread(a, H5T_NATIVE_DOUBLE, &t);
                 H5Aclose(a);
             }
             snap_scan sc;
             memset(&sc, 0, sizeof sc);
-            H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, NULL, scan_field, &sc);
-            H5Gclose(g);
+            if (g >= 0) {
+                H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, NULL, scan_field, &sc);
+                H5Gclose(g);
+            }
             if (o->snaps == o->cap_snaps) {
                 long cap = o->cap_snaps ? 2 * o->cap_snaps : 64;
                 char **p = realloc(o->snap_xml, (size_t)cap * sizeof *p);
@@ -932,15 +1069,99 @@ cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_in
             if (!xml) { s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory"); break; }
             o->snap_xml[o->snaps++] = xml;
         }
-        H5Gclose(F);
-    } else if (s == CP_OK && snapshots > 0) {
-        s = cp_fail(msg, CP_ERR_IO, "run file '%s' has no /fields but the checkpoint counts %ld "
-                    "snapshots", path, snapshots);
+        if (SF >= 0) H5Gclose(SF);
+        if (DF >= 0) H5Gclose(DF);
     }
-    if (s == CP_OK && o->snaps != snapshots)
-        s = cp_fail(msg, CP_ERR_IO, "run file '%s': %ld snapshots found, checkpoint has %ld", path,
-                    o->snaps, snapshots);
-    if (s == CP_OK && H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) s = h5_fail(msg, path, "flushing");
+    if (sr >= 0) H5Gclose(sr);
+    if (dr >= 0) H5Gclose(dr);
+    H5Fclose(src);
+    /* cut the copied series to the checkpoint's counts */
+    for (int i = 0; s == CP_OK && i < ncols; i++) {
+        char nm[600];
+        snprintf(nm, sizeof nm, "timeseries/%s", cols[i].name);
+        hid_t d = H5Dopen2(dst, nm, H5P_DEFAULT);
+        if (d < 0) {
+            s = cp_fail(msg, CP_ERR_IO, "run file '%s' has no column '%s' to continue: is it "
+                        "the run file of this scenario?", path, nm);
+            break;
+        }
+        hsize_t n = (hsize_t)rows;
+        if (H5Dset_extent(d, &n) < 0) s = h5_fail(msg, tmp, "truncating a time series");
+        H5Dclose(d);
+    }
+    if (s == CP_OK && o->n_posts > 0) {
+        static const char *const pn[3] = {"particles/posts/position/value",
+                                          "particles/posts/position/step",
+                                          "particles/posts/position/time"};
+        hsize_t d3[3] = {(hsize_t)frames, (hsize_t)o->n_beads, 3};
+        for (int k = 0; s == CP_OK && k < 3; k++) {
+            hid_t d = H5Dopen2(dst, pn[k], H5P_DEFAULT);
+            if (d < 0) s = h5_fail(msg, path, "opening /particles/posts/position");
+            else {
+                if (H5Dset_extent(d, d3) < 0) s = h5_fail(msg, tmp, "truncating the bead trajectories");
+                H5Dclose(d);
+            }
+        }
+    }
+    if (dst >= 0) {
+        if (s == CP_OK && H5Fflush(dst, H5F_SCOPE_GLOBAL) < 0) s = h5_fail(msg, tmp, "flushing");
+        if (H5Fclose(dst) < 0 && s == CP_OK) s = h5_fail(msg, tmp, "closing");
+    }
+    return s;
+}
+
+cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_info *in,
+                           const cp_output_column *cols, int ncols, long rows, long frames,
+                           long snapshots, cp_msg *msg)
+{
+    *out = NULL;
+    if (!in || !cols || ncols < 1 || rows < 0 || frames < 0 || snapshots < 0)
+        return cp_fail(msg, CP_ERR_PARAM, "output: bad arguments to reopen '%s'", path);
+    h5_start();
+    cp_output *o;
+    CP_TRY(output_new(path, in, &o, msg));
+    char tmp[PATH_MAX_ + 16];
+    snprintf(tmp, sizeof tmp, "%s.restart.tmp", path);
+    unlink(tmp); /* a rebuild killed before its rename */
+    cp_status s = rebuild(o, path, tmp, in, cols, ncols, rows, frames, snapshots, msg);
+    if (s == CP_OK) {
+        int err = fsync_path(tmp);
+        if (err) s = cp_fail(msg, CP_ERR_IO, "run file '%s': syncing failed: %s", tmp, strerror(err));
+    }
+    if (s == CP_OK && rename(tmp, path) != 0)
+        s = cp_fail(msg, CP_ERR_IO, "run file: renaming '%s' to '%s' failed: %s", tmp, path,
+                    strerror(errno));
+    if (s != CP_OK) {
+        unlink(tmp);
+        cp_output_close(&o, NULL);
+        return s;
+    }
+    char dir[PATH_MAX_];
+    dir_of(path, dir, sizeof dir);
+    fsync_path(dir); /* some file systems refuse fsync on folders; the rename happened */
+    /* continue the rebuilt file */
+    hid_t fapl = file_access(in->libver_latest);
+    o->file = H5Fopen(path, H5F_ACC_RDWR, fapl);
+    H5Pclose(fapl);
+    if (o->file < 0) s = h5_fail(msg, path, "opening the file to continue it");
+    o->cols = calloc((size_t)ncols, sizeof *o->cols);
+    if (s == CP_OK && !o->cols) s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+    for (int i = 0; s == CP_OK && i < ncols; i++) {
+        char nm[600];
+        snprintf(nm, sizeof nm, "timeseries/%s", cols[i].name);
+        o->cols[i] = H5Dopen2(o->file, nm, H5P_DEFAULT);
+        if (o->cols[i] < 0) s = h5_fail(msg, path, "opening a time series");
+        else o->ncols++;
+    }
+    o->rows = rows;
+    if (s == CP_OK && o->n_posts > 0) {
+        o->pos_value = H5Dopen2(o->file, "particles/posts/position/value", H5P_DEFAULT);
+        o->pos_step = H5Dopen2(o->file, "particles/posts/position/step", H5P_DEFAULT);
+        o->pos_time = H5Dopen2(o->file, "particles/posts/position/time", H5P_DEFAULT);
+        if (o->pos_value < 0 || o->pos_step < 0 || o->pos_time < 0)
+            s = h5_fail(msg, path, "opening /particles/posts/position");
+    }
+    o->frames = frames;
     if (s == CP_OK) s = write_xmf(o, msg);
     if (s != CP_OK) {
         cp_output_close(&o, NULL);

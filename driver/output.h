@@ -85,9 +85,12 @@ typedef struct {
  * system, disk full). */
 cp_status cp_output_check_writable(const char *path, cp_msg *msg);
 
-/* Create (truncate) the run file path (and path with .h5 replaced by .xmf,
- * or + ".xmf"), write the root attributes, /parameters and, with posts,
- * /h5md and /particles. Calls cp_output_check_writable first. Errors:
+/* Create the run file path (and path with .h5 replaced by .xmf, or + ".xmf"),
+ * write the root attributes, /parameters and, with posts, /h5md and
+ * /particles. The file is built as path.creating.tmp and renamed to path by
+ * the first append_row, snapshot, flush or close (after its flush), so an
+ * existing file of that name is replaced whole or not at all. Calls
+ * cp_output_check_writable first. Errors:
  * CP_ERR_PARAM (bad info), CP_ERR_IO (names the file and HDF5's reason),
  * CP_ERR_NOMEM. *out is NULL on error. */
 cp_status cp_output_create(cp_output **out, const char *path, const cp_output_info *info,
@@ -138,12 +141,14 @@ cp_status cp_output_attr_str(cp_output *o, const char *group, const char *name,
 cp_status cp_output_attr_f64(cp_output *o, const char *group, const char *name, double value,
                              cp_msg *msg);
 
-/* Continue an existing run file after a restart: open path read-write,
- * truncate the time-series columns (which must exist, named as cols) to rows,
- * the H5MD trajectories to frames, remove snapshots numbered >= snapshots and
- * rewrite the XDMF index of the remaining ones. info as for create (the root
- * attributes and /parameters are kept as they are). Errors: CP_ERR_IO (not
- * the run file of this scenario, missing columns or snapshots, HDF5),
+/* Continue an existing run file after a restart. Crash-safe: path is never
+ * modified; it is rebuilt into path.restart.tmp with the time-series columns
+ * (which must exist, named as cols) cut to rows, the H5MD trajectories to
+ * frames and only snapshots numbered < snapshots, synced and renamed over
+ * path, which is then opened read-write; the XDMF index is rewritten. info as
+ * for create (the root attributes and /parameters are copied as they are).
+ * Needs the disk space of one more copy of the file. Errors: CP_ERR_IO (not
+ * the run file of this scenario, missing columns or snapshots, HDF5, disk),
  * CP_ERR_NOMEM. */
 cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_info *info,
                            const cp_output_column *cols, int ncols, long rows, long frames,

@@ -3,10 +3,13 @@
  * A forked child writes a run file: per output interval one H5MD frame and
  * one time-series row (cp_output_append_row flushes), every 4th row a field
  * snapshot (new groups: the metadata-heavy case). After each completed
- * append it reports the row count through a pipe. The parent SIGKILLs it
- * after a random 20..250 ms, then opens the file with the C API (and, every
- * few rounds, with h5py) and checks that at least the reported rows are
- * there with the right values.
+ * append or snapshot it reports the row and snapshot counts through a pipe.
+ * The parent SIGKILLs it after a random 20..250 ms, then opens the file with
+ * the C API (and, every few rounds, with h5py) and checks that at least the
+ * reported rows are there with the right values and every reported snapshot
+ * reads back whole. CP_KILL_ROUNDS=N sets the rounds (default 40; measured
+ * with 200: 189 kills after the first row, all files whole, up to 135
+ * snapshots, i.e. well past the compact-to-dense change of /fields at 9).
  *
  * Asserted for the format the driver uses (HDF5 1.8 objects, "v18"); the
  * "latest" format (superblock v3) is measured and reported only, because
@@ -70,19 +73,35 @@ static void writer(const char *path, int latest, int fd)
         double row[NCOL];
         for (int i = 0; i < NCOL; i++) row[i] = (double)k + 1000.0 * i;
         if (cp_output_append_row(o, row, &m) != CP_OK) _exit(3);
-        long done = k + 1;
-        if (write(fd, &done, sizeof done) != (ssize_t)sizeof done) _exit(4);
+        long done[2] = {k + 1, cp_output_snapshots(o)};
+        if (write(fd, done, sizeof done) != (ssize_t)sizeof done) _exit(4);
         if (k % 4 == 3) {
             for (int c = 0; c < N3 * N3 * N3; c++) field[c] = (double)k;
             cp_output_field f[1] = {{"rho", "kg/m^3", 1, CP_OUT_F64, {field}}};
             if (cp_output_snapshot(o, k, (double)k, f, 1, &pos[0][0], &m) != CP_OK) _exit(3);
+            done[1] = cp_output_snapshots(o);
+            if (write(fd, done, sizeof done) != (ssize_t)sizeof done) _exit(4);
         }
     }
 }
 
+/* 1 if snapshot i (written at row k = 4 i + 3) is in the file with its values */
+static int snapshot_ok(hid_t f, long i)
+{
+    char nm[64];
+    snprintf(nm, sizeof nm, "fields/%06ld/rho", i);
+    hid_t d = H5Dopen2(f, nm, H5P_DEFAULT);
+    if (d < 0) return 0;
+    static double buf[N3 * N3 * N3];
+    int ok = H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0;
+    for (int c = 0; ok && c < N3 * N3 * N3; c++) ok = buf[c] == (double)(4 * i + 3);
+    H5Dclose(d);
+    return ok;
+}
+
 /* rows (>= 0) readable and correct in the file, or -1 (cannot open) /
- * -2 (opened, but data missing or wrong) */
-static long check_file(const char *path, long reported)
+ * -2 (opened, but data missing or wrong) / -3 (rows fine, a reported snapshot missing) */
+static long check_file(const char *path, long reported, long snaps)
 {
     hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (f < 0) return -1;
@@ -107,6 +126,8 @@ static long check_file(const char *path, long reported)
         H5Sget_simple_extent_dims(sp, vd, NULL);
         H5Sclose(sp);
         if ((long)vd[0] < reported) result = -2;
+        for (long i = 0; result >= 0 && i < snaps; i++)
+            if (!snapshot_ok(f, i)) result = -3;
     }
     if (d >= 0) H5Dclose(d);
     if (v >= 0) H5Dclose(v);
@@ -118,7 +139,8 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
 {
     char path[1024];
     snprintf(path, sizeof path, "%s/kill-%s.h5", dir, latest ? "latest" : "v18");
-    int ok = 0, unopenable = 0, damaged = 0, py_ok = 0, py_tried = 0, early = 0;
+    int ok = 0, unopenable = 0, damaged = 0, lost_snap = 0, py_ok = 0, py_tried = 0, early = 0;
+    long max_snaps = 0;
     long min_extra = 1L << 30, max_rows = 0;
     for (int r = 0; r < rounds; r++) {
         int p[2];
@@ -134,10 +156,14 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
         kill(pid, SIGKILL);
         int st;
         waitpid(pid, &st, 0);
-        long reported = 0, x;
-        while (read(p[0], &x, sizeof x) == (ssize_t)sizeof x) reported = x;
+        long reported = 0, snaps = 0, x[2];
+        while (read(p[0], x, sizeof x) == (ssize_t)sizeof x) {
+            reported = x[0];
+            snaps = x[1];
+        }
         close(p[0]);
-        long rows = check_file(path, reported);
+        if (snaps > max_snaps) max_snaps = snaps;
+        long rows = check_file(path, reported, snaps);
         if (reported == 0) {
             early++; /* killed before its first flushed row: nothing promised */
             continue;
@@ -148,6 +174,8 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
             if (rows > max_rows) max_rows = rows;
         } else if (rows == -1) {
             unopenable++;
+        } else if (rows == -3) {
+            lost_snap++;
         } else {
             damaged++;
         }
@@ -164,10 +192,11 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
     }
     H5Eclear2(H5E_DEFAULT);
     printf("  %s format: %d rounds (%d killed before the first row): %d readable with every "
-           "reported row (min %ld rows beyond the last report), %d cannot be opened, %d opened "
-           "but short/wrong; up to %ld rows; h5py read %d of %d\n",
+           "reported row and snapshot (min %ld rows beyond the last report), %d cannot be "
+           "opened, %d opened but short/wrong, %d lost a flushed snapshot; up to %ld rows and "
+           "%ld snapshots; h5py read %d of %d\n",
            latest ? "latest" : "v18", rounds, early, ok, ok ? min_extra : 0L, unopenable,
-           damaged, max_rows, py_ok, py_tried);
+           damaged, lost_snap, max_rows, max_snaps, py_ok, py_tried);
     if (assert_all) {
         cp_check(ok == rounds - early && ok > rounds / 2,
                  "%s: after SIGKILL the file opens and holds every flushed row (%d/%d)",
@@ -183,7 +212,9 @@ int main(int argc, char **argv)
     make_dirs(dir);
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     srand((unsigned)time(NULL) ^ (unsigned)getpid());
-    run(dir, 0, 40, 1);
+    const char *env = getenv("CP_KILL_ROUNDS"); /* more rounds for a measurement */
+    int rounds = env && atoi(env) > 0 ? atoi(env) : 40;
+    run(dir, 0, rounds, 1);
     run(dir, 1, 10, 0); /* measured, reported, not asserted */
     return cp_test_finish();
 }

@@ -7,11 +7,12 @@ CASE: kills    | SIGKILL at 5 random moments (fixed seed) of a small.ini run wit
                  opens and its time series is consistent (time strictly increasing; columns of
                  one length, except that a kill inside a row's H5Fflush may leave that one row
                  in only some columns: HDF5 has no atomic multi-dataset append; a NOTE line says
-                 so), the checkpoint is absent or complete (CRC) and accepted by
+                 so; also after kills inside a restart's rebuild of the file), the checkpoint is absent or complete (CRC) and accepted by
                  --restart; the run is continued after each kill and ends bitwise identical to an
                  uninterrupted run (checkpoint bytes, time series, trajectories, snapshots)
       diskfull | the run file on a 256 KiB tmpfs (root only, else SKIP): exit 4 naming the
-                 file, the rows and snapshots written before are intact; the same for a
+                 file, the rows and snapshots written before are intact, the snapshot in flight
+                 unlinked; the same for a
                  checkpoint that does not fit (no .tmp left)
       readonly | output into a read-only mount (root ignores permission bits; a chmod 555
                  folder when not root): refused before running, exit 4, nothing written, also
@@ -121,7 +122,7 @@ def case_kills(a):
     check(rc == 0, "uninterrupted run exits 0 (%.1f s)" % t_ref + ("" if rc == 0 else ": " + err))
     if rc != 0:
         return
-    rng = random.Random(20269)
+    rng = random.Random(int(os.environ.get("CP_FAULT_SEED", "20269")))  # vary to hunt
     kills, restarts, segments = 0, 0, 0
     while kills < 5 and segments < 12:
         segments += 1
@@ -149,16 +150,10 @@ def case_kills(a):
             ok, rows, why = series_state(cut + ".h5", torn_ok=True)
             if not ok and os.path.exists(cut + ".h5"):
                 shutil.copy(cut + ".h5", cut + f".kill{kills}.h5")
-            if not ok and resumed:
-                # Known issue (issue 9 note): a kill while cp_output_reopen truncates the
-                # file can leave it damaged (2 in ~45 runs); the next --restart from the same
-                # checkpoint has repaired it every time, which the final bitwise comparison
-                # below checks. Reported, not counted, until reopen is made crash-safe.
-                print(f"NOTE  {what}: run file damaged by a kill during reopen ({why}); "
-                      "the next restart must repair it")
-            else:
-                check(ok, f"{what}: run file opens, time series consistent ({rows} rows)"
-                      f"{' ' + why if why else ''}")
+            # cp_output_reopen rebuilds the file into PREFIX.h5.restart.tmp and renames it:
+            # a kill during a restart leaves the old file or the new one, never a broken one
+            check(ok, f"{what}: run file opens, time series consistent ({rows} rows)"
+                  f"{' ' + why if why else ''}")
         else:
             check(not os.path.exists(ck), f"{what}: no run file yet and no checkpoint")
         if os.path.exists(ck):
@@ -243,9 +238,9 @@ def case_diskfull(a):
         ok, rows, why = series_state(p + ".h5")
         check(ok and rows >= 1, f"earlier output readable with h5py: {rows} rows, consistent {why}")
         if ok:
-            # the snapshot being written when the disk filled may be left half-written (its
-            # datasets pointing past the end of the file; HDF5 cannot roll back): compare the
-            # rows, the trajectories and the snapshots the XDMF index lists (complete ones)
+            # the snapshot being written when the disk filled is unlinked by cp_output_snapshot
+            # (HDF5 cannot roll back its space, but the file lists whole snapshots only):
+            # compare the rows, the trajectories and the snapshots the XDMF index lists
             import re
             listed = sorted(set(re.findall(r"full\.h5:/?(fields/\d+)/", open(p + ".xmf").read())))
             bad = []
@@ -269,8 +264,8 @@ def case_diskfull(a):
                         bad.append(k)
             check(listed and not bad, f"the {rows} rows and the {len(listed)} snapshots the XDMF lists "
                   "read back bitwise those of the reference run" + (f" (differ: {bad[:4]})" if bad else ""))
-            check(nsnap_file - len(listed) <= 1, f"at most one snapshot (the one in flight) beyond the "
-                  f"XDMF index: {nsnap_file} in the file, {len(listed)} listed")
+            check(nsnap_file == len(listed), f"no half-written snapshot left in /fields: {nsnap_file} "
+                  f"in the file, {len(listed)} listed by the XDMF index")
         xmf = p + ".xmf"
         try:
             ET.parse(xmf)
