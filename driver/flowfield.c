@@ -274,3 +274,144 @@ done:
     }
     return st;
 }
+
+/* ---- the time-dependent flow ---------------------------------------------- */
+
+void cp_flowseq_free(cp_flowseq *s)
+{
+    if (!s) return;
+    cp_flowfield_free(&s->a);
+    cp_flowfield_free(&s->b);
+    free(s->path);
+    free(s->times);
+    memset(s, 0, sizeof *s);
+}
+
+static void seq_grid(const cp_flowfield *f, cp_rft_grid *g)
+{
+    memset(g, 0, sizeof *g);
+    g->nx = f->n[0];
+    g->ny = f->n[1];
+    g->nz = f->n[2];
+    g->dx = f->dx;
+    for (int a = 0; a < 3; a++) g->origin[a] = f->origin[a];
+    g->ux = f->ux;
+    g->uy = f->uy;
+    g->uz = f->uz;
+}
+
+/* load the pair (k, k+1) */
+static cp_status seq_load(cp_flowseq *s, long k, cp_msg *msg)
+{
+    if (k == s->k) return CP_OK;
+    cp_status st;
+    if (s->k >= 0 && k == s->k + 1) { /* the usual step forward: b becomes a */
+        cp_flowfield_free(&s->a);
+        s->a = s->b;
+        memset(&s->b, 0, sizeof s->b);
+    } else {
+        cp_flowfield_free(&s->a);
+        cp_flowfield_free(&s->b);
+        s->k = -1;
+        if ((st = cp_flowfield_read(s->path, k, &s->a, msg)) != CP_OK) return st;
+    }
+    s->k = -1;
+    if ((st = cp_flowfield_read(s->path, k + 1, &s->b, msg)) != CP_OK) return st;
+    if (s->a.time != s->times[k] || s->b.time != s->times[k + 1])
+        return cp_fail(msg, CP_ERR_IO, "flow file '%s': snapshot %06ld or %06ld changed since it was "
+                       "opened (time %g s, was %g s)", s->path, k, k + 1, s->b.time, s->times[k + 1]);
+    seq_grid(&s->a, &s->ga);
+    seq_grid(&s->b, &s->gb);
+    s->k = k;
+    return CP_OK;
+}
+
+cp_status cp_flowseq_open(const char *path, cp_flowseq *s, cp_msg *msg)
+{
+    if (!s || !path) return cp_fail(msg, CP_ERR_PARAM, "flow file: no path or output");
+    memset(s, 0, sizeof *s);
+    s->k = -1;
+    cp_flowfield f;
+    cp_status st = cp_flowfield_read(path, 0, &f, msg);
+    if (st != CP_OK) return st;
+    const long n = f.n_snapshots;
+    cp_flowfield_free(&f);
+    if (n < 2)
+        return cp_fail(msg, CP_ERR_IO, "flow file '%s': %ld snapshot; a time-dependent flow needs at "
+                       "least two (set [run] snapshot_interval)", path, n);
+    s->path = malloc(strlen(path) + 1);
+    s->times = malloc((size_t)n * sizeof *s->times);
+    if (!s->path || !s->times) {
+        cp_flowseq_free(s);
+        return cp_fail(msg, CP_ERR_NOMEM, "flow file '%s': out of memory", path);
+    }
+    strcpy(s->path, path);
+    s->n = n;
+    /* every snapshot once: checked, its time, the largest |u| */
+    for (long k = 0; k < n; k++) {
+        if ((st = cp_flowfield_read(path, k, &f, msg)) != CP_OK) {
+            cp_flowseq_free(s);
+            return st;
+        }
+        const double tk = f.time, um = f.u_max;
+        const long nk = f.n_snapshots;
+        cp_flowfield_free(&f);
+        if (nk != n) {
+            cp_flowseq_free(s);
+            return cp_fail(msg, CP_ERR_IO, "flow file '%s' changed while it was read (%ld snapshots, "
+                           "then %ld)", path, n, nk);
+        }
+        if (!isfinite(tk)) {
+            cp_flowseq_free(s);
+            return cp_fail(msg, CP_ERR_IO, "flow file '%s': snapshot %06ld has no time attribute: a "
+                           "time-dependent flow needs the time of every snapshot", path, k);
+        }
+        if (k > 0 && !(tk > s->times[k - 1])) {
+            double tp = s->times[k - 1];
+            cp_flowseq_free(s);
+            return cp_fail(msg, CP_ERR_IO, "flow file '%s': snapshot %06ld at t = %.9g s does not "
+                           "follow snapshot %06ld at t = %.9g s: the times must increase", path, k,
+                           tk, k - 1, tp);
+        }
+        s->times[k] = tk;
+        if (um > s->u_max || k == 0) {
+            s->u_max = um;
+            s->u_max_time = tk;
+        }
+    }
+    if ((st = seq_load(s, 0, msg)) != CP_OK) {
+        cp_flowseq_free(s);
+        return st;
+    }
+    s->t = s->times[0];
+    s->w = 0;
+    return CP_OK;
+}
+
+cp_status cp_flowseq_set_time(cp_flowseq *s, double t, cp_msg *msg)
+{
+    const double t0 = s->times[0], t1 = s->times[s->n - 1], tol = 1e-9 * (t1 - t0);
+    if (!(t >= t0 - tol && t <= t1 + tol))
+        return cp_fail(msg, CP_ERR_PARAM, "flow file '%s': t = %.9g s lies outside its snapshots' "
+                       "times [%.9g, %.9g] s", s->path, t, t0, t1);
+    if (t < t0) t = t0;
+    if (t > t1) t = t1;
+    /* the pair (k, k+1) with t_k <= t <= t_{k+1}: search from the loaded one */
+    long k = s->k >= 0 ? s->k : 0;
+    while (k + 2 < s->n && t > s->times[k + 1]) k++;
+    while (k > 0 && t < s->times[k]) k--;
+    cp_status st = seq_load(s, k, msg);
+    if (st != CP_OK) return st;
+    s->t = t;
+    s->w = (t - s->times[k]) / (s->times[k + 1] - s->times[k]);
+    return CP_OK;
+}
+
+void cp_flowseq_sample(void *ctx, const double x[3], double u[3])
+{
+    const cp_flowseq *s = ctx;
+    double ua[3], ub[3];
+    cp_rft_grid_sample(&s->ga, x, ua);
+    cp_rft_grid_sample(&s->gb, x, ub);
+    for (int c = 0; c < 3; c++) u[c] = ua[c] + s->w * (ub[c] - ua[c]);
+}

@@ -13,6 +13,7 @@
 #define CP_FLOWFIELD_H
 
 #include "cp_common.h"
+#include "rft.h"
 
 typedef struct {
     int n[3];           /* cells along x, y, z (root attribute cells)          */
@@ -35,5 +36,47 @@ cp_status cp_flowfield_read(const char *path, long snapshot, cp_flowfield *f, cp
 
 /* Free the arrays and zero *f (safe on a zeroed struct). */
 void cp_flowfield_free(cp_flowfield *f);
+
+/* ---- the time-dependent flow: every snapshot of a run file, in time --------
+ *
+ * u(x, t) is linear in t between the two snapshots around t, each sampled
+ * trilinearly in space (cp_rft_flow_grid, no-slip walls):
+ *     u(x, t) = u_k(x) + w (u_{k+1}(x) - u_k(x)),  w = (t - t_k)/(t_{k+1} - t_k),
+ * so a flow that is linear in time between snapshots is reproduced exactly
+ * and two equal snapshots give exactly their flow. Two snapshots are held in
+ * memory; the next pair is read when t passes t_{k+1} (forward or backward).
+ */
+typedef struct {
+    char *path;
+    long n;             /* snapshots 000000 .. n-1, all of them               */
+    double *times;      /* s, their time attributes, strictly increasing      */
+    double u_max;       /* largest |u| over every cell of every snapshot      */
+    double u_max_time;  /* s, the snapshot where it occurs                    */
+    long k;             /* the loaded pair is (k, k+1); -1: none              */
+    double w;           /* weight of snapshot k+1 at the current time         */
+    double t;           /* the current time, s                                */
+    cp_flowfield a, b;  /* snapshots k and k+1                                */
+    cp_rft_grid ga, gb; /* their grids                                        */
+} cp_flowseq;
+
+/* Open the run file path as a sequence: reads every snapshot once (each
+ * checked as by cp_flowfield_read), then holds snapshots 0 and 1 at t = t_0.
+ * Errors: CP_ERR_IO as cp_flowfield_read (the message names the snapshot),
+ * and also if the file has fewer than two snapshots, a snapshot without a
+ * time attribute, or times that do not increase; CP_ERR_NOMEM. On error *s
+ * holds nothing. */
+cp_status cp_flowseq_open(const char *path, cp_flowseq *s, cp_msg *msg);
+
+/* Set the time to t, t_0 <= t <= t_{n-1} (a bound within 1e-9 of the span
+ * is taken as the bound), reading the snapshot pair around t if it changes.
+ * Errors: CP_ERR_PARAM naming t and the span, CP_ERR_IO / CP_ERR_NOMEM from
+ * the read (the file changed since cp_flowseq_open). */
+cp_status cp_flowseq_set_time(cp_flowseq *s, double t, cp_msg *msg);
+
+/* u(x, t) at the current time: a cp_rft_flow_fn, ctx = the cp_flowseq. */
+void cp_flowseq_sample(void *ctx, const double x[3], double u[3]);
+
+/* Free everything and zero *s (safe on a zeroed struct). */
+void cp_flowseq_free(cp_flowseq *s);
 
 #endif /* CP_FLOWFIELD_H */

@@ -58,12 +58,15 @@ static void usage(FILE *f)
         "                [--output PREFIX] [--threads N] [--no-plot] [--quiet]\n"
         "      run the scenario: PREFIX.h5 (+ PREFIX.xmf) run file, PREFIX.ckpt checkpoints,\n"
         "      spectrum and mode class of each passive post, then the figures\n"
-        "  chemopost rft SCENARIO.ini --flow RUN.h5 [--snapshot N|last] [--post NAME]\n"
-        "                [--set SECTION.KEY=VALUE]... [--output PREFIX] [--no-plot]\n"
+        "  chemopost rft SCENARIO.ini --flow RUN.h5 [--snapshot N|last | --time-dependent]\n"
+        "                [--post NAME] [--points N] [--set SECTION.KEY=VALUE]...\n"
+        "                [--output PREFIX] [--no-plot]\n"
         "      elasto-hydrodynamic theory (RFT filament, paper Sec. III C) of one passive post\n"
-        "      in the frozen flow of snapshot N (default: the last) of RUN.h5, for the\n"
-        "      scenario's duration: PREFIX.h5 (default [run] output + _rft) in the run-file\n"
-        "      layout, the tip-height spectrum, the figures\n"
+        "      in the frozen flow of snapshot N (default: the last) of RUN.h5, or with\n"
+        "      --time-dependent in the flow of all its snapshots, linear in time between them,\n"
+        "      for the scenario's duration; --points N centreline points (default 41, 5 to\n"
+        "      100000): PREFIX.h5 (default [run] output + _rft) in the run-file layout, the\n"
+        "      tip-height spectrum, the figures\n"
         "  chemopost plot RUN.h5 [ARGS...]\n"
         "      draw the figures of a run file (" PYTHON " driver/plot/chemopost_plot.py)\n"
         "\n"
@@ -833,7 +836,7 @@ static char *scenario_text(const opts *o, char **overrides)
     return h;
 }
 
-#define RFT_POINTS 41
+#define RFT_POINTS 41 /* default of --points */
 
 /* what cmd_rft holds, freed by rft_cleanup on every exit */
 typedef struct {
@@ -842,6 +845,7 @@ typedef struct {
     cp_scenario *sc;
     cp_derived_list dl;
     cp_flowfield ff;
+    cp_flowseq seq;
     cp_rft *rf;
     cp_output *out;
     char *h5path, *overrides, *text;
@@ -853,6 +857,7 @@ static void rft_cleanup(rft_res *R)
     cp_output_close(&R->out, NULL);
     cp_rft_destroy(&R->rf);
     cp_flowfield_free(&R->ff);
+    cp_flowseq_free(&R->seq);
     free(R->radius);
     free(R->pos);
     free(R->text);
@@ -864,20 +869,42 @@ static void rft_cleanup(rft_res *R)
     cp_scenario_destroy(&R->sc);
 }
 
+/* Advance the filament nsteps steps. With the time-dependent flow, the flow
+ * of each step is set to the step's end time t^{n+1}: the solver evaluates the
+ * explicit flow term on the extrapolated shape 2 X^n - X^{n-1} ~ X(t^{n+1})
+ * (kernels/RFT.md), so U(X*, t^{n+1}) keeps the step second order. Times
+ * past the last snapshot (at most one snapshot spacing, checked by the
+ * caller) hold the last snapshot. */
+static cp_status rft_advance(rft_res *R, int td, long nsteps, cp_msg *m)
+{
+    for (long i = 0; i < nsteps; i++) {
+        if (td) {
+            double t = cp_rft_time(R->rf) + cp_rft_dt(R->rf);
+            const double t1 = R->seq.times[R->seq.n - 1];
+            CP_TRY(cp_flowseq_set_time(&R->seq, t > t1 ? t1 : t, m));
+        }
+        CP_TRY(cp_rft_step(R->rf, m));
+    }
+    return CP_OK;
+}
+
 static int rft_body(int argc, char **argv, rft_res *R)
 {
     /* the rft options first; the rest (scenario, --set, --output, --no-plot,
      * --quiet) as for run */
     const char *flow = NULL, *post_name = NULL;
     long snapshot = -1;
+    int snapshot_given = 0, td = 0, npoints = RFT_POINTS;
     char **rest = R->rest = calloc((size_t)argc + 1, sizeof *rest);
     int nrest = 0;
     if (!rest) return EXIT_BAD_INPUT;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         int is_flow = strcmp(a, "--flow") == 0, is_snap = strcmp(a, "--snapshot") == 0,
-            is_post = strcmp(a, "--post") == 0;
-        if (is_flow || is_snap || is_post) {
+            is_post = strcmp(a, "--post") == 0, is_points = strcmp(a, "--points") == 0;
+        if (strcmp(a, "--time-dependent") == 0) {
+            td = 1;
+        } else if (is_flow || is_snap || is_post || is_points) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "chemopost rft: option %s needs a value (see chemopost --help)\n", a);
                 return EXIT_USAGE;
@@ -885,16 +912,34 @@ static int rft_body(int argc, char **argv, rft_res *R)
             const char *v = argv[++i];
             if (is_flow) flow = v;
             else if (is_post) post_name = v;
-            else if (strcmp(v, "last") == 0) snapshot = -1;
-            else {
+            else if (is_points) {
                 char *end;
-                long s = strtol(v, &end, 10);
-                if (!*v || *end || s < 0) {
-                    fprintf(stderr, "chemopost rft: --snapshot '%s' must be a snapshot number "
-                            "(0, 1, ...) or 'last'\n", v);
+                errno = 0;
+                long n = strtol(v, &end, 10);
+                if (!*v || *end || errno) {
+                    fprintf(stderr, "chemopost rft: --points '%s' must be a whole number of "
+                            "centreline points (%d to %d)\n", v, CP_RFT_N_MIN, CP_RFT_N_MAX);
                     return EXIT_USAGE;
                 }
-                snapshot = s;
+                if (n < CP_RFT_N_MIN || n > CP_RFT_N_MAX) {
+                    fprintf(stderr, "chemopost rft: --points %ld is outside the RFT solver's limits "
+                            "%d to %d (kernels/rft.h)\n", n, CP_RFT_N_MIN, CP_RFT_N_MAX);
+                    return EXIT_USAGE;
+                }
+                npoints = (int)n;
+            } else {
+                snapshot_given = 1;
+                if (strcmp(v, "last") == 0) snapshot = -1;
+                else {
+                    char *end;
+                    long s = strtol(v, &end, 10);
+                    if (!*v || *end || s < 0) {
+                        fprintf(stderr, "chemopost rft: --snapshot '%s' must be a snapshot number "
+                                "(0, 1, ...) or 'last'\n", v);
+                        return EXIT_USAGE;
+                    }
+                    snapshot = s;
+                }
             }
         } else if (strcmp(a, "--restart") == 0 || strcmp(a, "--threads") == 0) {
             fprintf(stderr, "chemopost rft: option %s is for chemopost run only\n", a);
@@ -902,6 +947,11 @@ static int rft_body(int argc, char **argv, rft_res *R)
         } else {
             rest[nrest++] = argv[i];
         }
+    }
+    if (td && snapshot_given) {
+        fprintf(stderr, "chemopost rft: --snapshot (one frozen snapshot) and --time-dependent (all "
+                "snapshots in time) exclude each other\n");
+        return EXIT_USAGE;
     }
     int rc = parse_opts(nrest, rest, 1, &R->o);
     if (rc) return rc;
@@ -939,37 +989,66 @@ static int rft_body(int argc, char **argv, rft_res *R)
         printf("note: post %s is coated (%s); the theory treats it as passive\n", q->name,
                sc->enzymes[q->enzyme].name);
 
-    /* the flow */
-    cp_status st = cp_flowfield_read(flow, snapshot, &R->ff, &m);
+    /* the flow: one frozen snapshot, or all of them in time */
+    const cp_flowfield *F;
+    double u_max;
+    const double duration = (double)sc->steps * sc->dt;
+    cp_status st = td ? cp_flowseq_open(flow, &R->seq, &m) : cp_flowfield_read(flow, snapshot, &R->ff, &m);
     if (st != CP_OK) {
         fprintf(stderr, "chemopost rft: %s\n", m.text);
         return st == CP_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
     }
-    printf("flow: %s snapshot %06ld of %ld (t = %g s, step %ld), %d x %d x %d cells of %g m, "
-           "|u|max = %.4g m/s\n", flow, R->ff.snapshot, R->ff.n_snapshots, R->ff.time, R->ff.step, R->ff.n[0],
-           R->ff.n[1], R->ff.n[2], R->ff.dx, R->ff.u_max);
+    if (td) {
+        const cp_flowseq *S = &R->seq;
+        F = &S->a;
+        u_max = S->u_max;
+        const double t0 = S->times[0], t1 = S->times[S->n - 1], gap = t1 - S->times[S->n - 2];
+        printf("flow: %s, %ld snapshots from t = %g s to %g s, linear in time between them, "
+               "%d x %d x %d cells of %g m, |u|max = %.4g m/s (at t = %g s)\n", flow, S->n, t0, t1,
+               F->n[0], F->n[1], F->n[2], F->dx, u_max, S->u_max_time);
+        if (t0 > 1e-9 * (t1 - t0)) {
+            fprintf(stderr, "chemopost rft: flow file '%s' starts at t = %g s: the time-dependent "
+                    "flow must start at t = 0 s with the theory's upright filament (a frozen "
+                    "snapshot: --snapshot N)\n", flow, t0);
+            return EXIT_BAD_INPUT;
+        }
+        if (duration > t1 + gap) {
+            fprintf(stderr, "chemopost rft: the duration %g s ([run] duration of %s) runs past the "
+                    "flow's last snapshot at t = %g s by more than its snapshot spacing (%g s): "
+                    "shorten it, e.g. --set run.duration=%g s\n", duration, o.scenario, t1, gap,
+                    floor(t1));
+            return EXIT_BAD_INPUT;
+        }
+        if (duration > t1)
+            printf("note: the flow is held at the last snapshot (t = %g s) for the final %.3g s\n",
+                   t1, duration - t1);
+    } else {
+        F = &R->ff;
+        u_max = F->u_max;
+        printf("flow: %s snapshot %06ld of %ld (t = %g s, step %ld), %d x %d x %d cells of %g m, "
+               "|u|max = %.4g m/s\n", flow, F->snapshot, F->n_snapshots, F->time, F->step, F->n[0],
+               F->n[1], F->n[2], F->dx, u_max);
+    }
     for (int a = 0; a < 3; a++)
-        if (fabs(R->ff.n[a] * R->ff.dx - sc->size[a]) > 1e-9 * sc->size[a]) {
+        if (fabs(F->n[a] * F->dx - sc->size[a]) > 1e-9 * sc->size[a]) {
             printf("note: the flow's chamber (%g x %g x %g m) differs from the scenario's "
-                   "(%g x %g x %g m)\n", R->ff.n[0] * R->ff.dx, R->ff.n[1] * R->ff.dx, R->ff.n[2] * R->ff.dx,
+                   "(%g x %g x %g m)\n", F->n[0] * F->dx, F->n[1] * F->dx, F->n[2] * F->dx,
                    sc->size[0], sc->size[1], sc->size[2]);
             break;
         }
     double box_hi[3];
-    for (int a = 0; a < 3; a++) box_hi[a] = R->ff.origin[a] + R->ff.n[a] * R->ff.dx;
-    if (!(q->x > R->ff.origin[0] && q->x < box_hi[0] && q->y > R->ff.origin[1] && q->y < box_hi[1])) {
+    for (int a = 0; a < 3; a++) box_hi[a] = F->origin[a] + F->n[a] * F->dx;
+    if (!(q->x > F->origin[0] && q->x < box_hi[0] && q->y > F->origin[1] && q->y < box_hi[1])) {
         fprintf(stderr, "chemopost rft: post %s anchored at (%g, %g) m lies outside the flow's "
-                "chamber [%g, %g] x [%g, %g] m\n", q->name, q->x, q->y, R->ff.origin[0], box_hi[0],
-                R->ff.origin[1], box_hi[1]);
-        cp_flowfield_free(&R->ff);
+                "chamber [%g, %g] x [%g, %g] m\n", q->name, q->x, q->y, F->origin[0], box_hi[0],
+                F->origin[1], box_hi[1]);
         return EXIT_BAD_INPUT;
     }
-    cp_rft_grid grid = {R->ff.n[0], R->ff.n[1], R->ff.n[2], R->ff.dx,
-                        {R->ff.origin[0], R->ff.origin[1], R->ff.origin[2]},
-                        R->ff.ux, R->ff.uy, R->ff.uz, NULL, NULL, NULL};
+    cp_rft_grid grid = {F->n[0], F->n[1], F->n[2], F->dx,
+                        {F->origin[0], F->origin[1], F->origin[2]},
+                        F->ux, F->uy, F->uz, NULL, NULL, NULL};
     if (cp_rft_grid_check(&grid, &m) != CP_OK) {
         fprintf(stderr, "chemopost rft: %s: %s\n", flow, m.text);
-        cp_flowfield_free(&R->ff);
         return EXIT_IO;
     }
 
@@ -977,25 +1056,30 @@ static int rft_body(int argc, char **argv, rft_res *R)
     const double L = q->length, B = q->kappa_b, eta = sc->rho0 * sc->nu, eps = q->radius / L;
     cp_rft_params p;
     cp_rft_params_default(&p);
-    p.n = RFT_POINTS;
+    p.n = npoints;
     if (cp_rft_params_si(&p, L, B, eta, eps, &m) != CP_OK) {
         fprintf(stderr, "chemopost rft: post %s: %s\n", q->name, m.text);
-        cp_flowfield_free(&R->ff);
         return EXIT_BAD_INPUT;
     }
     p.anchor[0] = q->x;
     p.anchor[1] = q->y;
-    p.anchor[2] = R->ff.origin[2];
-    p.flow = cp_rft_flow_grid;
-    p.flow_ctx = &grid;
+    p.anchor[2] = F->origin[2];
+    if (td) {
+        p.flow = cp_flowseq_sample;
+        p.flow_ctx = &R->seq;
+    } else {
+        p.flow = cp_rft_flow_grid;
+        p.flow_ctx = &grid;
+    }
     /* dt: the solver's default (dt_max / 2), reduced to U_max dt <= 0.1 ds
-     * (RFT.md: keeps the length to 1e-4), then to a whole fraction of the
-     * output interval so that rows fall on the simulation's times */
+     * (RFT.md: keeps the length to 1e-4; U_max over every snapshot used), then
+     * to a whole fraction of the output interval so that rows fall on the
+     * simulation's times */
     const double ds = L / (p.n - 1), out_int = (double)sc->output_every * sc->dt;
     double dt0 = cp_rft_dt_max(&p) / 2;
     const char *dt_why = "dt_max / 2";
-    if (R->ff.u_max > 0 && 0.1 * ds / R->ff.u_max < dt0) {
-        dt0 = 0.1 * ds / R->ff.u_max;
+    if (u_max > 0 && 0.1 * ds / u_max < dt0) {
+        dt0 = 0.1 * ds / u_max;
         dt_why = "U_max dt = 0.1 ds";
     }
     long nsub = (long)ceil(out_int / dt0 * (1 - 1e-12));
@@ -1003,24 +1087,26 @@ static int rft_body(int argc, char **argv, rft_res *R)
     p.dt = out_int / nsub;
     if ((st = cp_rft_create(&R->rf, &p, &m)) != CP_OK) {
         fprintf(stderr, "chemopost rft: post %s: %s\n", q->name, m.text);
-        cp_flowfield_free(&R->ff);
         return EXIT_BAD_INPUT;
     }
     const double M0 = p.mobility, t_el = cp_rft_elastic_time(&p);
     const long rows = sc->steps / sc->output_every + 1;
-    const double duration = (double)sc->steps * sc->dt;
     printf("post %s: anchor (%g, %g, %g) m, L = %g m, a = %g m (eps = %.4g), B = %g N m^2, "
            "eta = %g Pa s\n  M0 = %.4g m/(N s), zeta = %g, elastic time L^4/(M0 B) = %.4g s, "
            "eta~ = L^3 U_max/(M0 B) = %.4g\n  %d points, dt = %.4g s (%ld per output interval of "
            "%g s; limit %.4g s from %s; dt_max = %.4g s), %ld rows over %g s\n",
            q->name, p.anchor[0], p.anchor[1], p.anchor[2], L, q->radius, eps, B, eta, M0, p.zeta,
-           t_el, L * L * L * R->ff.u_max / (M0 * B), p.n, p.dt, nsub, out_int, dt0, dt_why,
+           t_el, L * L * L * u_max / (M0 * B), p.n, p.dt, nsub, out_int, dt0, dt_why,
            cp_rft_dt_max(&p), rows, duration);
 
     /* the output: same layout as a run, one post of n points */
     const char *prefix0 = o.output ? o.output : sc->output;
     size_t pl = strlen(prefix0) + 16;
     R->h5path = malloc(pl);
+    if (!R->h5path) {
+        fprintf(stderr, "chemopost rft: out of memory\n");
+        return EXIT_BAD_INPUT;
+    }
     snprintf(R->h5path, pl, o.output ? "%s.h5" : "%s_rft.h5", prefix0);
     if (cp_output_check_writable(R->h5path, &m) != CP_OK) {
         fprintf(stderr, "chemopost rft: output '%s': %s\n", R->h5path, m.text);
@@ -1047,35 +1133,45 @@ static int rft_body(int argc, char **argv, rft_res *R)
     info.n_params = R->dl.n;
     info.threads = 1;
     for (int a = 0; a < 3; a++) {
-        info.n[a] = R->ff.n[a];
-        info.origin[a] = R->ff.origin[a];
+        info.n[a] = F->n[a];
+        info.origin[a] = F->origin[a];
         info.periodic[a] = 0;
     }
-    info.dx = R->ff.dx;
+    info.dx = F->dx;
     info.n_posts = 1;
     info.beads = &np;
     info.post_names = pnames;
     info.bead_radius = R->radius;
-    char cn[4][CP_NAME_MAX + 32];
-    snprintf(cn[0], sizeof cn[0], "post.%s.tip_x", q->name);
-    snprintf(cn[1], sizeof cn[1], "post.%s.tip_y", q->name);
-    snprintf(cn[2], sizeof cn[2], "post.%s.tip_z", q->name);
-    snprintf(cn[3], sizeof cn[3], "post.%s.length", q->name);
+    enum { NCOL = 8 };
+    char cn[NCOL - 1][CP_NAME_MAX + 32];
+    static const char *const suffix[NCOL - 1] = {"tip_x", "tip_y", "tip_z", "length",
+                                                 "flow_x", "flow_y", "flow_z"};
+    for (int c = 0; c < NCOL - 1; c++)
+        snprintf(cn[c], sizeof cn[c], "post.%s.%s", q->name, suffix[c]);
     const char *tipd = "tip X(L) of the RFT filament (chamber corner at 0)";
-    cp_output_column cols[5] = {{"time", "s", "time of the RFT integration (flow frozen)"},
-                                {cn[0], "m", tipd}, {cn[1], "m", tipd}, {cn[2], "m", tipd},
-                                {cn[3], "m", "polygon length of the filament (L held by the "
-                                 "length penalty)"}};
+    const char *flowd = "background flow U at the filament's tip at this time (the flow the theory "
+                        "sees there)";
+    cp_output_column cols[NCOL] = {
+        {"time", "s", td ? "time of the RFT integration (= the flow's time, linear between "
+                           "snapshots)" : "time of the RFT integration (flow frozen)"},
+        {cn[0], "m", tipd}, {cn[1], "m", tipd}, {cn[2], "m", tipd},
+        {cn[3], "m", "polygon length of the filament (L held by the length penalty)"},
+        {cn[4], "m/s", flowd}, {cn[5], "m/s", flowd}, {cn[6], "m/s", flowd}};
     st = cp_output_create(&R->out, R->h5path, &info, &m);
-    if (st == CP_OK) st = cp_output_define_timeseries(R->out, cols, 5, &m);
+    if (st == CP_OK) st = cp_output_define_timeseries(R->out, cols, NCOL, &m);
     if (st == CP_OK) st = cp_output_attr_str(R->out, "/", "overrides", R->overrides, &m);
     if (st == CP_OK) st = cp_output_attr_str(R->out, "/", "model", "rft", &m);
     if (st == CP_OK) st = cp_output_attr_f64(R->out, "parameters", "transient", sc->transient, &m);
     if (st == CP_OK) st = cp_output_attr_str(R->out, "parameters", "transient.unit", "s", &m);
     {
+        const double t_first = td ? R->seq.times[0] : F->time;
+        const double t_last = td ? R->seq.times[R->seq.n - 1] : F->time;
         struct { const char *k; double v; } a[] = {
-            {"snapshot", (double)R->ff.snapshot}, {"snapshot_time_s", R->ff.time},
-            {"snapshot_step", (double)R->ff.step}, {"u_max_m_per_s", R->ff.u_max},
+            {"snapshot", td ? -1.0 : (double)F->snapshot}, {"snapshot_time_s", td ? NAN : F->time},
+            {"snapshot_step", td ? -1.0 : (double)F->step},
+            {"snapshots_used", td ? (double)R->seq.n : 1.0},
+            {"flow_t_first_s", t_first}, {"flow_t_last_s", t_last},
+            {"u_max_m_per_s", u_max},
             {"L_m", L}, {"a_m", q->radius}, {"eps", eps}, {"B_N_m2", B}, {"eta_Pa_s", eta},
             {"M0_m_per_N_s", M0}, {"zeta", p.zeta}, {"alpha", p.alpha}, {"points", (double)p.n},
             {"dt_s", p.dt}, {"dt_max_s", cp_rft_dt_max(&p)}, {"elastic_time_s", t_el},
@@ -1083,9 +1179,14 @@ static int rft_body(int argc, char **argv, rft_res *R)
         for (size_t i = 0; st == CP_OK && i < sizeof a / sizeof a[0]; i++)
             st = cp_output_attr_f64(R->out, "rft", a[i].k, a[i].v, &m);
         if (st == CP_OK) st = cp_output_attr_str(R->out, "rft", "flow_file", flow, &m);
+        if (st == CP_OK)
+            st = cp_output_attr_str(R->out, "rft", "flow_mode", td ? "time-dependent" : "frozen", &m);
         if (st == CP_OK) st = cp_output_attr_str(R->out, "rft", "post", q->name, &m);
         if (st == CP_OK)
-            st = cp_output_attr_str(R->out, "rft", "about",
+            st = cp_output_attr_str(R->out, "rft", "about", td ?
+                                    "resistive-force theory filament (kernels/rft.h, paper eqs "
+                                    "9-13) clamped at the floor in the flow of all snapshots, "
+                                    "linear in time between them (trilinear, no-slip walls)" :
                                     "resistive-force theory filament (kernels/rft.h, paper eqs "
                                     "9-13) clamped at the floor in the frozen flow of the snapshot "
                                     "(trilinear, no-slip walls)", &m);
@@ -1098,19 +1199,27 @@ static int rft_body(int argc, char **argv, rft_res *R)
     printf("output: %s\n", R->h5path);
 
     /* integrate */
-    double row[5];
+    double row[NCOL];
     for (long k = 0; k < rows; k++) {
-        if (k > 0 && (st = cp_rft_run(R->rf, nsub, &m)) != CP_OK) break;
+        if (k > 0 && (st = rft_advance(R, td, nsub, &m)) != CP_OK) break;
         const double *x = cp_rft_positions(R->rf);
         memcpy(R->pos, x, (size_t)(3 * np) * sizeof *R->pos);
-        double tip[3];
+        double tip[3], u[3];
         cp_rft_tip(R->rf, tip);
         const double tk = (double)k * out_int;
+        if (td) { /* the flow at the row's time */
+            const double t1 = R->seq.times[R->seq.n - 1];
+            if ((st = cp_flowseq_set_time(&R->seq, tk > t1 ? t1 : tk, &m)) != CP_OK) break;
+        }
+        p.flow(p.flow_ctx, tip, u);
         row[0] = tk;
         row[1] = tip[0];
         row[2] = tip[1];
         row[3] = tip[2];
         row[4] = cp_rft_length(R->rf);
+        row[5] = u[0];
+        row[6] = u[1];
+        row[7] = u[2];
         st = cp_output_write_beads(R->out, k * sc->output_every, tk, R->pos, &m);
         if (st == CP_OK) st = cp_output_append_row(R->out, row, &m);
         if (st != CP_OK) {
@@ -1121,13 +1230,17 @@ static int rft_body(int argc, char **argv, rft_res *R)
     }
     if (st == CP_OK) { /* the rest of the duration after the last row */
         long rem = lround((duration - (double)(rows - 1) * out_int) / p.dt);
-        if (rem > 0) st = cp_rft_run(R->rf, rem, &m);
+        if (rem > 0) st = rft_advance(R, td, rem, &m);
     }
     if (st != CP_OK) {
-        fprintf(stderr, "chemopost rft: the filament became unstable at t = %.6g s: %s\n",
-                cp_rft_time(R->rf), m.text);
         cp_output_close(&R->out, NULL);
-        return EXIT_UNSTABLE;
+        if (st == CP_ERR_UNSTABLE || st == CP_ERR_STATE) {
+            fprintf(stderr, "chemopost rft: the filament became unstable at t = %.6g s: %s\n",
+                    cp_rft_time(R->rf), m.text);
+            return EXIT_UNSTABLE;
+        }
+        fprintf(stderr, "chemopost rft: at t = %.6g s: %s\n", cp_rft_time(R->rf), m.text);
+        return st == CP_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
     }
     double tip[3];
     cp_rft_tip(R->rf, tip);

@@ -99,8 +99,9 @@ double cp_rft_dt_max(const cp_rft_params *p)
 
 static cp_status check_params(const cp_rft_params *p, double *dt, cp_msg *msg)
 {
-    if (p->n < 5 || p->n > 100000)
-        return cp_fail(msg, CP_ERR_PARAM, "rft: n = %d points; need 5 <= n <= 100000", p->n);
+    if (p->n < CP_RFT_N_MIN || p->n > CP_RFT_N_MAX)
+        return cp_fail(msg, CP_ERR_PARAM, "rft: n = %d points; need %d <= n <= %d", p->n, CP_RFT_N_MIN,
+                       CP_RFT_N_MAX);
     if (!pos_finite(p->length)) return cp_fail(msg, CP_ERR_PARAM, "rft: length L = %g must be positive and finite", p->length);
     if (!pos_finite(p->bending)) return cp_fail(msg, CP_ERR_PARAM, "rft: bending stiffness B = %g must be positive and finite", p->bending);
     if (!pos_finite(p->mobility)) return cp_fail(msg, CP_ERR_PARAM, "rft: mobility M0 = %g must be positive and finite", p->mobility);

@@ -31,8 +31,13 @@
  * returns 0 inside walls). */
 typedef void (*cp_rft_flow_fn)(void *ctx, const double x[3], double u[3]);
 
+/* Limits of cp_rft_params.n (centreline points). */
+#define CP_RFT_N_MIN 5
+#define CP_RFT_N_MAX 100000
+
 typedef struct {
-    int n;             /* centreline points including both ends (>= 5)       */
+    int n;             /* centreline points including both ends, CP_RFT_N_MIN
+                        * .. CP_RFT_N_MAX                                     */
     double length;     /* L                                                   */
     double bending;    /* B, flexural rigidity                                */
     double mobility;   /* M0, perpendicular mobility (1 / zeta_perp)          */
