@@ -9,3 +9,13 @@ if(TARGET chemopost AND CP_PYTHON)
   # chemopost rft frees everything on its error exits too: leak-checked under Asan
   set_tests_properties(rftcmp_layout PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+
+# chemopost rft --time-dependent (linear in time between snapshots, exact for a
+# linear-in-time flow) and --points N, on synthetic flow files
+if(TARGET chemopost AND CP_PYTHON)
+  add_test(NAME rftcmp_timedep
+           COMMAND ${CP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_rft_timedep.py
+                   --exe $<TARGET_FILE:chemopost> --src ${CMAKE_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/work_timedep)
+  set_tests_properties(rftcmp_timedep PROPERTIES LABELS unit TIMEOUT 60)
+endif()
