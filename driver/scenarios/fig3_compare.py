@@ -189,6 +189,7 @@ class Side:
             self.t = ts["time"][:]
             self.xyz = np.stack([ts["post.%s.tip_%s" % (post, c)][:] for c in "xyz"], axis=1)
             self.origin = np.array(f.attrs.get("origin", np.zeros(3)), float)
+            self.centre = self.origin + 0.5 * np.array(f.attrs["size"], float)
             key = "analysis/%s" % post
             if key not in f:
                 raise KeyError("%s has no /%s (run without analysis?)" % (path, key))
@@ -232,11 +233,23 @@ def summary(sim, theory, frozen, post, png, txt):
                                                    np.nan, abs(d) / res, res))
     for X in [S, Tt] + ([Fz] if Fz else []):
         h = X.xyz[:, 2] - X.origin[2]
+        L = h[0]
         sel = X.t >= X.t[0] + X.transient
+        # displacement of the tip away from the chamber's centre (outward > 0),
+        # along the horizontal line centre -> anchor
+        e = X.base[:2] - X.centre[:2]
+        e = e / np.linalg.norm(e) if np.linalg.norm(e) > 0 else np.array([1.0, 0.0])
+        out_d = (X.xyz[:, :2] - X.base[:2]) @ e
+        i_o = int(np.argmax(out_d))
+        low = np.nonzero(h < 0.25 * L)[0]
         lines.append("%s: tip height after the transient: mean %.3g mm, min %.3g, max %.3g mm "
                      "(swing %.3g mm); end tip (%.4g, %.4g, %.4g) mm"
                      % (X.name.split()[0], h[sel].mean() * MM, h[sel].min() * MM,
                         h[sel].max() * MM, np.ptp(h[sel]) * MM, *(X.xyz[-1] * MM)))
+        lines.append("    largest outward excursion %.3g mm at t = %.0f s; first below 0.25 L at "
+                     "t = %s; end: %.3g mm inward of the anchor, height %.3g L"
+                     % (out_d[i_o] * MM, X.t[i_o], "%.0f s" % X.t[low[0]] if len(low) else "never",
+                        -out_d[-1] * MM, h[-1] / L))
     text = "\n".join(lines)
     print(text)
     if txt:
@@ -249,11 +262,17 @@ def summary(sim, theory, frozen, post, png, txt):
         fig, axs = plt.subplots(2, 3, figsize=(15, 8.0), constrained_layout=True,
                                 gridspec_kw={"width_ratios": [1, 1, 1.9]})
         tsc, tun = (1 / 60, "min") if max(S.t[-1], Tt.t[-1]) > 120 else (1.0, "s")
-        tmax = max(S.t[-1], Tt.t[-1]) * tsc
+        def settle(X):
+            steps = np.linalg.norm(np.diff(X.xyz, axis=0), axis=1)
+            c = np.cumsum(steps)
+            return X.t[1 + int(np.searchsorted(c, 0.99 * c[-1]))] if c[-1] > 0 else X.t[-1]
+        tmax = max(settle(S), settle(Tt)) * tsc  # colours: until 99 % of the tip's path
         for r, (X, extra) in enumerate(((S, None), (Tt, Fz))):
             p = (X.xyz - X.origin) * MM
             b = (X.base - X.origin) * MM
             rad = np.hypot(p[:, 0] - b[0], p[:, 1] - b[1])
+            axs[r, 0].plot(p[:, 0], p[:, 1], "-", color="0.7", lw=0.7, zorder=0)
+            axs[r, 1].plot(rad, p[:, 2], "-", color="0.7", lw=0.7, zorder=0)
             sc = axs[r, 0].scatter(p[:, 0], p[:, 1], c=X.t * tsc, s=5, cmap="viridis",
                                    vmin=0, vmax=tmax)
             axs[r, 0].plot(b[0], b[1], "k+", ms=8)
@@ -265,7 +284,8 @@ def summary(sim, theory, frozen, post, png, txt):
             axs[r, 1].set_xlabel("distance from the anchor (mm)")
             axs[r, 1].set_ylabel("tip height (mm)")
             axs[r, 1].set_title("tip, side view", fontsize=10)
-            fig.colorbar(sc, ax=axs[r, 1], shrink=0.9, label="time (%s)" % tun)
+            fig.colorbar(sc, ax=axs[r, 1], shrink=0.9, extend="max",
+                         label="time (%s; 99 %% of the path by the top)" % tun)
             axs[r, 2].plot(X.t * tsc, p[:, 2], color="tab:blue" if r == 0 else "tab:red", lw=1.3,
                            label="%s: f = %.3g mHz (res. %.2g), %s" % (X.mode, X.f, X.df, X.label))
             if extra is not None:
