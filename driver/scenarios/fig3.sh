@@ -63,12 +63,7 @@ step "$exe" rft "$sim_ini" "$@" --post "$post" --flow "$outdir/flow.h5" --time-d
     --output "$outdir/theory" --no-plot
 step "$exe" rft "$sim_ini" "$@" --post "$post" --flow "$outdir/flow.h5" \
     --output "$outdir/theory_frozen" --no-plot
-xy=$($py -c "
-import h5py, sys
-f = h5py.File(sys.argv[1], 'r')
-a = f['rft'].attrs
-print(a['anchor_x_m'], a['anchor_y_m'])" "$outdir/theory.h5")
-step $cmp probe "$outdir/flow.h5" --at $xy --png "$outdir/flow_at_post.png"
+step $cmp probe "$outdir/flow.h5" --at-post "$outdir/theory.h5" --png "$outdir/flow_at_post.png"
 step $cmp summary --sim "$outdir/sim.h5" --theory "$outdir/theory.h5" \
     --frozen "$outdir/theory_frozen.h5" --post "$post" --png "$outdir/fig3_compare.png" \
     --txt "$outdir/summary.txt"

@@ -9,10 +9,12 @@ usage:
       ignored) except [run] snapshot_interval, checkpoint_interval, output.
       Prints each difference; exit 1 if any (e.g. default.ini was calibrated
       and fig3.ini still has the old values).
-  fig3_compare.py probe FLOW.h5 --at X Y [--z Z1,Z2,...] [--png PATH]
+  fig3_compare.py probe FLOW.h5 (--at X Y | --at-post THEORY.h5) [--z Z1,Z2,...]
+                  [--png PATH]
       The background flow at the site (X, Y) [m] over all snapshots of FLOW.h5
       (trilinear between cell centres, u = 0 on the walls, as the theory
-      samples it), at heights Z [m]: how much it changes in time, and whether
+      samples it; --at-post: the anchor of a chemopost rft file), at heights
+      Z [m] (default 0.2, 0.4, 0.8 of the chamber height): how much it changes in time, and whether
       it oscillates (spectrum of what is left after a quadratic trend).
   fig3_compare.py summary --sim SIM.h5 --theory THEORY.h5 [--frozen FROZEN.h5]
                   [--post NAME] [--png PATH] [--txt PATH]
@@ -25,13 +27,11 @@ Exit status 0 ok, 1 a check failed or bad input, 2 usage.
 """
 import argparse
 import configparser
-import os
 import sys
 
-import h5py
-import numpy as np
-
 MM = 1e3
+# h5py, numpy (and matplotlib) are imported where they are used: check-ini
+# needs none of them
 
 
 # ---- check-ini -----------------------------------------------------------------
@@ -90,6 +90,7 @@ def check_ini(sim_path, flow_path):
 def _sample(u, n, dx, origin, x):
     """Trilinear sample of u [nz][ny][nx][3] at point x, walls u = 0 (as
     cp_rft_grid_sample)."""
+    import numpy as np
     idx, wts = [], []
     for a in range(3):
         xi = (x[a] - origin[a]) / dx - 0.5
@@ -118,6 +119,8 @@ def _sample(u, n, dx, origin, x):
 
 
 def probe(path, xy, zs, png):
+    import h5py
+    import numpy as np
     with h5py.File(path, "r") as f:
         n = [int(v) for v in f.attrs["cells"]]
         dx = float(f.attrs["dx"])
@@ -183,6 +186,8 @@ def probe(path, xy, zs, png):
 
 class Side:
     def __init__(self, path, post, name):
+        import h5py
+        import numpy as np
         self.path, self.name = path, name
         with h5py.File(path, "r") as f:
             ts = f["timeseries"]
@@ -219,6 +224,7 @@ class Side:
 
 
 def summary(sim, theory, frozen, post, png, txt):
+    import numpy as np
     S = Side(sim, post, "A simulation")
     Tt = Side(theory, post, "B theory")
     Fz = Side(frozen, post, "B' theory") if frozen else None
@@ -314,7 +320,10 @@ def main():
     a1.add_argument("flow")
     a2 = sub.add_parser("probe")
     a2.add_argument("flow")
-    a2.add_argument("--at", nargs=2, type=float, required=True, metavar=("X", "Y"))
+    g = a2.add_mutually_exclusive_group(required=True)
+    g.add_argument("--at", nargs=2, type=float, metavar=("X", "Y"))
+    g.add_argument("--at-post", metavar="THEORY.h5", help="the anchor of the filament in a "
+                   "chemopost rft file")
     a2.add_argument("--z", default=None, help="heights in m, comma separated")
     a2.add_argument("--png")
     a3 = sub.add_parser("summary")
@@ -329,10 +338,16 @@ def main():
         if a.cmd == "check-ini":
             return check_ini(a.sim, a.flow)
         if a.cmd == "probe":
+            import h5py
             with h5py.File(a.flow, "r") as f:
                 H = float(f.attrs["size"][2])
+            if a.at_post:
+                with h5py.File(a.at_post, "r") as f:
+                    at = [float(f["rft"].attrs["anchor_x_m"]), float(f["rft"].attrs["anchor_y_m"])]
+            else:
+                at = a.at
             zs = [float(v) for v in a.z.split(",")] if a.z else [0.2 * H, 0.4 * H, 0.8 * H]
-            return probe(a.flow, a.at, zs, a.png)
+            return probe(a.flow, at, zs, a.png)
         return summary(a.sim, a.theory, a.frozen, a.post, a.png, a.txt)
     except (OSError, KeyError, ValueError, configparser.Error) as e:
         print("fig3_compare.py %s: %s" % (a.cmd, e), file=sys.stderr)
