@@ -25,6 +25,7 @@
 #include "rft.h"
 #include "scenario.h"
 #include "sim.h"
+#include "sweep.h"
 
 #ifndef CP_SOURCE_DIR
 #define CP_SOURCE_DIR "."
@@ -64,6 +65,10 @@ static void usage(FILE *f)
         "      in the frozen flow of snapshot N (default: the last) of RUN.h5, for the\n"
         "      scenario's duration: PREFIX.h5 (default [run] output + _rft) in the run-file\n"
         "      layout, the tip-height spectrum, the figures\n"
+        "  chemopost sweep SWEEP.ini [--jobs N] [--threads N] [--output DIR] [--dry-run]\n"
+        "                  [--set SECTION.KEY=VALUE]... [--allow-changed] [--retry-failed] [--no-plot]\n"
+        "      run every case of a sweep (one chemopost run each, --jobs at once): DIR/cases/,\n"
+        "      DIR/summary.csv + .h5, the state diagram; rerun to resume (driver/README.md)\n"
         "  chemopost plot RUN.h5 [ARGS...]\n"
         "      draw the figures of a run file (" PYTHON " driver/plot/chemopost_plot.py)\n"
         "\n"
@@ -1182,6 +1187,15 @@ int main(int argc, char **argv)
     if (strcmp(cmd, "run") == 0) return cmd_run(argc - 2, argv + 2);
     if (strcmp(cmd, "plot") == 0) return cmd_plot(argc - 2, argv + 2);
     if (strcmp(cmd, "rft") == 0) return cmd_rft(argc - 2, argv + 2);
-    fprintf(stderr, "chemopost: unknown command '%s' (commands: help, info, run, rft, plot)\n", cmd);
+    if (strcmp(cmd, "sweep") == 0) {
+        /* the cases run this same program again */
+        char self[4096];
+        ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+        if (n > 0) self[n] = 0;
+        else snprintf(self, sizeof self, "%s", argv[0]);
+        return cp_sweep_main(argc - 2, argv + 2, self);
+    }
+    fprintf(stderr, "chemopost: unknown command '%s' (commands: help, info, run, rft, sweep, "
+            "plot)\n", cmd);
     return EXIT_USAGE;
 }
