@@ -1728,7 +1728,8 @@ static int run_sweep(sw_run *r)
         if (running == 0) break;
         if (g_stop && !forwarded) {
             for (int c = 0; c < s->ncases; c++)
-                if (s->cases[c].state == CASE_RUNNING) kill(s->cases[c].pid, g_stop);
+                if (s->cases[c].state == CASE_RUNNING) /* a run checkpoints on INT / TERM only */
+                    kill(s->cases[c].pid, g_stop == SIGINT ? SIGINT : SIGTERM);
             printf("chemopost sweep: %s: stopping %d running case%s (each writes its checkpoint)\n",
                    g_stop == SIGINT ? "SIGINT" : g_stop == SIGHUP ? "SIGHUP" : "SIGTERM", running,
                    running == 1 ? "" : "s");
@@ -1766,8 +1767,10 @@ static int run_sweep(sw_run *r)
                 mark(r, k, ".failed", code, k->reason);
                 what = "FAILED";
             }
-        } else if (code == 130 || code == 143 || (WIFSIGNALED(status) && g_stop)) {
-            k->state = CASE_STOPPED; /* continued by the next sweep from its checkpoint */
+        } else if (code == 130 || code == 143 || g_stop) {
+            /* stopped (by us, whatever its exit status: e.g. a sanitizer's report turns 143
+             * into 1): the next sweep continues it from its checkpoint, or afresh */
+            k->state = CASE_STOPPED;
             what = "stopped";
             snprintf(res, sizeof res, "exit %d; the next chemopost sweep continues it", code);
         } else if (k->restarted && code != 3 && k->attempts < 2 && !g_stop) {

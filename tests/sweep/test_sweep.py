@@ -31,8 +31,8 @@ PLOT_COLUMNS = ["case", "x", "y", "label", "frequency_mHz", "unit", "panel", "df
                 "post", "file"]
 CLASSES = {"stable", "damped", "highly damped", "oscillatory", "unstable", "none"}
 # small.ini: 12 x 12 x 8 cells of 0.1 mm, CAT post at (0.6, 0.6) mm, passive post moved to
-# (0.3 + 0.6 n1, 0.3 + 0.6 n2) mm. 2000 steps per case, a checkpoint every 500: a case takes
-# about 1 s, so a stop lands mid-case.
+# (0.3 + 0.6 n1, 0.3 + 0.6 n2) mm. 1000 steps per case, a checkpoint every 250: a case takes
+# about half a second, and a stop after its first checkpoint lands mid-case.
 SITES = [(0, 0), (0, 1), (1, 0), (1, 1)]
 
 
@@ -54,7 +54,9 @@ origin = 0.3 mm, 0.3 mm
 spacing = 0.6 mm
 
 [set]
-run.checkpoint_interval = 0.835 s
+; 1000 steps, a checkpoint every 250, the transient as in small.ini
+run.duration = 1.67 s
+run.checkpoint_interval = 0.4175 s
 """
 
 
@@ -149,7 +151,7 @@ def case_run(a):
                         text=True, timeout=60)
     check(p4.returncode == 0 and "started" not in p4.stdout and rows(csvp) == r,
           "--allow-changed keeps the 4 cases whose scenario and overrides did not change")
-    write_sweep(w, a.src, sweep_text(a.src).replace("0.835 s", "1.67 s"))
+    write_sweep(w, a.src, sweep_text(a.src).replace("0.4175 s", "0.835 s"))
     rc, so, se = run(a.exe, "sweep", sw, "--output", out, "--dry-run", cwd=w)
     states = [ln.split()[1] for ln in so.splitlines() if ln.startswith("  n1=")]
     check(rc == 0 and states == ["new"] * 4,
