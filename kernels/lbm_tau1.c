@@ -18,6 +18,8 @@
 
 typedef cp_real cp_r;
 
+static void tau1_links(cp_tau1 *t);
+
 cp_status cp_tau1_check(const cp_lbm_params *p, cp_msg *msg)
 {
     const double magic = p->magic > 0 ? p->magic : 3.0 / 16.0;
@@ -87,6 +89,7 @@ cp_status cp_tau1_create(cp_tau1 **out, cp_lbm *l, cp_msg *msg)
             for (int k = 0; k < 4; k++) memset(t->state[b][k] + c0, 0, n * sizeof(cp_real));
         memset(t->base + c0, 0, n * sizeof(cp_real));
     }
+    tau1_links(t);
     cp_tau1_load(t);
     *out = t;
     return CP_OK;
@@ -252,11 +255,31 @@ static void link_of(const cp_lbm *l, int x, int y, int z, ptrdiff_t off[CP_Q], c
     }
 }
 
+/* Class of coordinate v on an axis of n cells: 0 first, 1 interior, 2 last
+ * (a 1-cell axis is class 0, whose links wrap or bounce on both sides). */
+static inline int axis_class(int v, int n) { return v == 0 ? 0 : (v == n - 1 ? 2 : 1); }
+
+static void tau1_links(cp_tau1 *t)
+{
+    const cp_lbm *l = t->lbm;
+    const int n[3] = {l->nx, l->ny, l->nz};
+    for (int a = 0; a < 27; a++) {
+        const int cls[3] = {a % 3, a / 3 % 3, a / 9};
+        int v[3], ok = 1;
+        for (int d = 0; d < 3; d++) {
+            v[d] = cls[d] == 0 ? 0 : (cls[d] == 1 ? 1 : n[d] - 1);
+            /* a class that no cell of this axis has */
+            if ((cls[d] == 1 && n[d] < 3) || (cls[d] == 2 && n[d] < 2)) ok = 0;
+        }
+        if (ok) link_of(l, v[0], v[1], v[2], t->off[a], t->sg[a]);
+    }
+}
+
 static inline __attribute__((always_inline)) void
 pass_gather(cp_tau1 *t, int parity, size_t r0, size_t r1, const int ff)
 {
     const cp_lbm *l = t->lbm;
-    const int nx = l->nx, ny = l->ny;
+    const int nx = l->nx, ny = l->ny, nz = l->nz;
     cp_real *const *o = t->state[(parity + 1) & 1];
     cp_real *restrict Do = o[0], *restrict Jxo = o[1], *restrict Jyo = o[2],
                       *restrict Jzo = o[3];
@@ -266,27 +289,39 @@ pass_gather(cp_tau1 *t, int parity, size_t r0, size_t r1, const int ff)
                             *restrict ba = t->base;
     const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
                bfz = (cp_r)l->body_force[2];
-    for (size_t r = r0; r < r1; r++) {
-        const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
-        const size_t row = r * (size_t)nx;
-        ptrdiff_t off[CP_Q];
-        cp_r sg[CP_Q];
+#define CP_ROW_CLASS(r)                                                        \
+    (3 * axis_class((int)((r) % (size_t)ny), ny) + 9 * axis_class((int)((r) / (size_t)ny), nz))
+    for (size_t r = r0; r < r1;) {
+        /* a run [r, e) of consecutive rows of one (y, z) class */
+        const int yz = CP_ROW_CLASS(r);
+        size_t e = r + 1;
+        while (e < r1 && CP_ROW_CLASS(e) == yz) e++;
         if (nx >= 3) {
-            /* interior x in [1, nx - 1): x - c_x stays in the row, so the
-             * links of x = 1 hold for all of them */
-            link_of(l, 1, y, z, off, sg);
+            /* interior cells x in [1, nx - 1) of every row of the run share
+             * one table of links. One loop covers them all, and also the
+             * row ends between two rows of the run, with the wrong links
+             * (their neighbours across x are in the adjacent row, which the
+             * run holds, so every read stays inside the arrays); those ends
+             * are recomputed below with their own links. */
+            const ptrdiff_t *restrict off = t->off[yz + 1];
+            const cp_r *restrict sg = t->sg[yz + 1];
 #pragma GCC ivdep
-            for (size_t c = row + 1; c < row + (size_t)nx - 1; c++)
+            for (size_t c = r * (size_t)nx + 1; c < e * (size_t)nx - 1; c++)
                 gather_cell(t, rhoa, uxa, uya, uza, fxa, fya, fza, ba, ff, bfx, bfy, bfz, c,
                             off, sg, Do, Jxo, Jyo, Jzo);
         }
         /* the row ends: wrap or wall in x */
-        for (int x = 0; x < nx; x += (nx > 1 ? nx - 1 : 1)) {
-            link_of(l, x, y, z, off, sg);
-            gather_cell(t, rhoa, uxa, uya, uza, fxa, fya, fza, ba, ff, bfx, bfy, bfz,
-                        row + (size_t)x, off, sg, Do, Jxo, Jyo, Jzo);
+        for (; r < e; r++) {
+            const size_t row = r * (size_t)nx;
+            gather_cell(t, rhoa, uxa, uya, uza, fxa, fya, fza, ba, ff, bfx, bfy, bfz, row,
+                        t->off[yz], t->sg[yz], Do, Jxo, Jyo, Jzo);
+            if (nx >= 2)
+                gather_cell(t, rhoa, uxa, uya, uza, fxa, fya, fza, ba, ff, bfx, bfy, bfz,
+                            row + (size_t)nx - 1, t->off[yz + 2], t->sg[yz + 2], Do, Jxo, Jyo,
+                            Jzo);
         }
     }
+#undef CP_ROW_CLASS
 }
 
 static void local_0(cp_tau1 *t, int p, size_t a, size_t b) { pass_local(t, p, a, b, 0); }

@@ -50,6 +50,11 @@ typedef struct cp_tau1 {
     cp_lbm *lbm;           /* not owned                                    */
     cp_real *state[2][4];  /* [n & 1][drho, jx, jy, jz] at step n          */
     cp_real *base;         /* pass 1 -> pass 2 scratch, one per cell       */
+    /* links by cell class (first / interior / last on each axis, x + 3 y +
+     * 9 z): where direction k comes from, as an offset from the cell, and
+     * the sign of the pair's odd part (bounce-back flips it, offset 0) */
+    ptrdiff_t off[27][CP_Q];
+    cp_real sg[27][CP_Q];
 } cp_tau1;
 
 /* Whether lattice parameters p can run with the moment kernel: BGK with
