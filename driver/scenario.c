@@ -23,7 +23,7 @@ static const char *const body_keys[] = {"force_density"};
 static const char *const run_keys[] = {"duration", "output_interval", "snapshot_interval",
                                        "checkpoint_interval", "threads", "output"};
 static const char *const analysis_keys[] = {"transient", "velocity_scale"};
-static const char *const numerics_keys[] = {"ib_kernel", "chemistry_every"};
+static const char *const numerics_keys[] = {"ib_kernel", "chemistry_every", "lbm_kernel"};
 
 #define KEYS(a) a, (int)(sizeof a / sizeof a[0])
 static const struct {
@@ -989,6 +989,8 @@ static cp_status build_run(builder *b)
     CP_TRY(get_choice(b, sec, "ib_kernel", ker, 3, 0, &k));
     s->ib_kernel = (cp_ib_kernel)k;
     CP_TRY(get_int(b, sec, "chemistry_every", 1, 1000000, 1, &s->chemistry_every));
+    static const char *const lbmk[] = {"populations", "moments"};
+    CP_TRY(get_choice(b, sec, "lbm_kernel", lbmk, 2, 0, &s->lbm_kernel));
 
     sec = only_section(b->ini, "body_force");
     e = entry(b, sec, "force_density");

@@ -71,6 +71,10 @@
  * [numerics]
  *   ib_kernel  peskin4 | roma3 | linear2 (IB delta kernel)      peskin4
  *   chemistry_every  IB, chemistry and buoyancy every k steps   1
+ *   lbm_kernel  populations | moments: the fluid kept as 19         populations
+ *              populations, or (BGK at tau = 1 only, kernels/lbm_tau1.h)
+ *              as moments; tau within 1 % of 1 in nu (CP_SIM_TAU1_NU_TOL) is
+ *              run at tau = 1 exactly and info prints the change of nu
  *
  * Errors name "file:line:", the key, and the nearest valid key or the limit.
  */
@@ -152,6 +156,7 @@ typedef struct {
     /* [numerics] */
     cp_ib_kernel ib_kernel;   /* kernels/ib.h: peskin4, roma3, linear2 */
     int chemistry_every;
+    int lbm_kernel;           /* 0 populations, 1 moments (kernels/lbm_tau1.h) */
     /* units */
     cp_lattice_units lu;
     char source[256];      /* file the scenario came from */

@@ -18,6 +18,28 @@ static int coating_of(const char *name, int k)
     return CP_COAT_USER + k;
 }
 
+/* Relative change of nu_lattice = (tau - 1/2)/3 when tau is set to 1. */
+static double tau1_nu_change(double tau) { return 0.5 / (tau - 0.5) - 1.0; }
+
+/* The fluid kernel of p: populations always work; moments need tau = 1
+ * (after the adjustment of cp_sim_params_make). The message names the key
+ * and the dt that gives tau = 1. */
+static cp_status kernel_check(const cp_scenario *s, const cp_sim_params *p, cp_msg *msg)
+{
+    if (p->lbm_kernel != 1) return CP_OK;
+    cp_msg m;
+    if (cp_tau1_check(&p->lp, &m) == CP_OK) return CP_OK;
+    if (p->lp.tau != 1.0)
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "[numerics] lbm_kernel = moments needs tau = 1: tau = %.6g would change "
+                       "nu by %+.3g %% (limit %.3g %%); give [fluid] dt = %.6g s (tau = 1) or "
+                       "lbm_kernel = populations",
+                       p->tau_scenario, 100 * tau1_nu_change(p->tau_scenario),
+                       100 * CP_SIM_TAU1_NU_TOL, s->dt * 0.5 / (p->tau_scenario - 0.5));
+    return cp_fail(msg, CP_ERR_PARAM, "[numerics] lbm_kernel = moments: %s; use collision = bgk",
+                   m.text);
+}
+
 void cp_sim_params_free(cp_sim_params *p)
 {
     free(p->specs);
@@ -56,6 +78,9 @@ cp_status cp_sim_params_make(const cp_scenario *s, cp_sim_params *p, cp_msg *msg
     lp->tau = s->tau;
     lp->collision = s->collision;
     lp->magic = s->magic;
+    p->lbm_kernel = s->lbm_kernel;
+    p->tau_scenario = s->tau;
+    if (s->lbm_kernel == 1 && fabs(tau1_nu_change(s->tau)) <= CP_SIM_TAU1_NU_TOL) lp->tau = 1.0;
 
     /* posts */
     cp_posts_params *pp = &p->pp;
@@ -65,7 +90,7 @@ cp_status cp_sim_params_make(const cp_scenario *s, cp_sim_params *p, cp_msg *msg
     pp->nz = s->n[2];
     for (int a = 0; a < 3; a++) pp->periodic[a] = s->periodic[a];
     pp->dt = p->cp.k_ib;
-    pp->eta = (s->tau - 0.5) / 3.0;
+    pp->eta = (lp->tau - 0.5) / 3.0;
     if (s->n_posts > 0) {
         p->specs = calloc((size_t)s->n_posts, sizeof *p->specs);
         if (!p->specs) return cp_fail(msg, CP_ERR_NOMEM, "out of memory for %d posts", s->n_posts);
@@ -138,6 +163,7 @@ double cp_sim_bytes(const cp_sim_params *p)
 {
     double nc = (double)p->lp.nx * p->lp.ny * p->lp.nz;
     double b = (double)cp_lbm_bytes(&p->lp);
+    if (p->lbm_kernel == 1) b += (double)cp_tau1_bytes((size_t)nc);
     for (int j = 0; j < p->ap.nspecies; j++)
         b += (2.0 + p->ap.sp[j].use_source) * nc * sizeof(cp_real);
     double nb = (double)p->ip.max_beads;
@@ -184,6 +210,19 @@ cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out, 
                            : cp_fail(&m, CP_ERR_PARAM, "TRT magic parameter %.6g is outside "
                                      "(1e-6, 1e3)", magic);
         NOTE(st, "lattice.magic", "Lambda = %.6g", magic);
+    }
+    {
+        m.text[0] = 0;
+        cp_status st = kernel_check(s, p, &m);
+        if (p->lbm_kernel != 1)
+            NOTE(st, "lattice.kernel", "populations (19 per cell, AA pattern)");
+        else if (st != CP_OK)
+            NOTE(st, "lattice.kernel", "moments: %s", m.text);
+        else
+            NOTE(st, "lattice.kernel",
+                 "moments (tau = 1 BGK kept as drho, j: kernels/lbm_tau1.h); tau %.6g run as 1: "
+                 "nu changes by %+.3g %% (limit %.3g %%)",
+                 p->tau_scenario, 100 * tau1_nu_change(p->tau_scenario), 100 * CP_SIM_TAU1_NU_TOL);
     }
     {
         double f = sqrt(lp->body_force[0] * lp->body_force[0] + lp->body_force[1] * lp->body_force[1] +
@@ -256,6 +295,7 @@ cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out, 
 void cp_sim_destroy(cp_sim *sim)
 {
     cp_coupled_destroy(&sim->cpl);
+    cp_tau1_destroy(&sim->tau1);
     cp_ard_destroy(&sim->ard);
     cp_ib_destroy(&sim->ib);
     cp_posts_destroy(&sim->posts);
@@ -276,6 +316,10 @@ cp_status cp_sim_create(cp_sim *sim, const cp_scenario *s, cp_msg *msg)
     cp_status st = cp_sim_params_make(s, &sim->par, msg);
     if (st != CP_OK) return st;
     cp_sim_params *p = &sim->par;
+    if ((st = kernel_check(s, p, msg)) != CP_OK) {
+        cp_sim_destroy(sim);
+        return st;
+    }
     if ((st = cp_lbm_create(&sim->lbm, &p->lp, &m)) != CP_OK) goto fail_lattice;
     {
         /* equilibrium with u = -F/(2 rho): the sweep adds F/2, so the first
@@ -324,6 +368,14 @@ cp_status cp_sim_create(cp_sim *sim, const cp_scenario *s, cp_msg *msg)
         cp_sim_destroy(sim);
         return prefixed(msg, st, "coupled step", &m);
     }
+    if (p->lbm_kernel == 1) {
+        /* the moments of the equilibrium just set up */
+        if ((st = cp_tau1_create(&sim->tau1, sim->lbm, &m)) != CP_OK ||
+            (st = cp_coupled_use_moments(sim->cpl, sim->tau1, &m)) != CP_OK) {
+            cp_sim_destroy(sim);
+            return prefixed(msg, st, "moment kernel", &m);
+        }
+    }
     return CP_OK;
 fail_lattice:
     cp_sim_destroy(sim);
@@ -348,7 +400,15 @@ cp_status cp_sim_save(const cp_sim *sim, const char *path, const char *hash_text
     CP_TRY(cp_checkpoint_begin(&w, path, hash_text, msg));
     const cp_lbm *l = sim->lbm;
     uint64_t nf = (uint64_t)CP_Q * l->stride, nc = l->ncells;
-    CK(cp_checkpoint_add_array(w, "lbm.f", CP_CK_REAL, 1, &nf, l->fbuf, msg));
+    if (sim->tau1) {
+        /* the moment kernel's state of step l->step (its buffer l->step & 1) */
+        static const char *const nm[4] = {"tau1.drho", "tau1.jx", "tau1.jy", "tau1.jz"};
+        for (int k = 0; k < 4; k++)
+            CK(cp_checkpoint_add_array(w, nm[k], CP_CK_REAL, 1, &nc, sim->tau1->state[l->step & 1][k],
+                                       msg));
+    } else {
+        CK(cp_checkpoint_add_array(w, "lbm.f", CP_CK_REAL, 1, &nf, l->fbuf, msg));
+    }
     CK(cp_checkpoint_add_i64(w, "lbm.step", l->step, msg));
     CK(cp_checkpoint_add_array(w, "lbm.fx", CP_CK_REAL, 1, &nc, l->fx, msg));
     CK(cp_checkpoint_add_array(w, "lbm.fy", CP_CK_REAL, 1, &nc, l->fy, msg));
@@ -397,9 +457,16 @@ cp_status cp_sim_restore(cp_sim *sim, const char *path, const char *hash_text,
     cp_lbm *l = sim->lbm;
     uint64_t nf = (uint64_t)CP_Q * l->stride, nc = l->ncells;
     int64_t v;
-    RK(cp_checkpoint_read_array(r, "lbm.f", CP_CK_REAL, 1, &nf, l->fbuf, msg));
     RK(cp_checkpoint_read_i64(r, "lbm.step", &v, msg));
     l->step = (long)v;
+    if (sim->tau1) {
+        static const char *const nm[4] = {"tau1.drho", "tau1.jx", "tau1.jy", "tau1.jz"};
+        for (int k = 0; k < 4; k++)
+            RK(cp_checkpoint_read_array(r, nm[k], CP_CK_REAL, 1, &nc, sim->tau1->state[l->step & 1][k],
+                                        msg));
+    } else {
+        RK(cp_checkpoint_read_array(r, "lbm.f", CP_CK_REAL, 1, &nf, l->fbuf, msg));
+    }
     RK(cp_checkpoint_read_array(r, "lbm.fx", CP_CK_REAL, 1, &nc, l->fx, msg));
     RK(cp_checkpoint_read_array(r, "lbm.fy", CP_CK_REAL, 1, &nc, l->fy, msg));
     RK(cp_checkpoint_read_array(r, "lbm.fz", CP_CK_REAL, 1, &nc, l->fz, msg));

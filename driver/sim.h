@@ -15,7 +15,12 @@
  *             initial field with centre/dx and width/dx; a source field for
  *             every species an enzyme consumes or produces;
  *   enzymes   rate per bead per step r_m dt / (dx^3 1 mol/m^3), K_M in mM;
- *   numerics  IB kernel; chemistry_every -> k_chem; k_ib = 1.
+ *   numerics  IB kernel; chemistry_every -> k_chem; k_ib = 1; lbm_kernel =
+ *             moments: the tau = 1 moment kernel (kernels/lbm_tau1.h) does
+ *             the fluid step. It needs tau = 1 exactly: a scenario whose tau
+ *             changes nu_lattice = (tau - 1/2)/3 by at most CP_SIM_TAU1_NU_TOL
+ *             when set to 1 runs at tau = 1 (the posts' eta follows), a
+ *             larger change is refused naming the dt that gives tau = 1.
  */
 #ifndef CP_SIM_H
 #define CP_SIM_H
@@ -26,8 +31,16 @@
 #include "scenario.h"
 #include "step.h"
 
+/* Largest relative change of the lattice viscosity accepted when a scenario
+ * with lbm_kernel = moments is run at tau = 1 exactly: 1 %. A Stokes flow's
+ * speed scales as 1/nu, so the flow changes by as much; the paper's own
+ * dt = 1.67 ms rounds tau to 1.001 (-0.2 % in nu). */
+#define CP_SIM_TAU1_NU_TOL 0.01
+
 typedef struct {
     cp_lbm_params lp;
+    int lbm_kernel;            /* scenario.h: 0 populations, 1 moments   */
+    double tau_scenario;       /* the scenario's tau (lp.tau may be 1)   */
     cp_posts_params pp;
     cp_post_spec *specs;       /* n_posts                               */
     cp_ib_params ip;
@@ -42,6 +55,7 @@ typedef struct {
     const cp_scenario *sc;     /* not owned                              */
     cp_sim_params par;
     cp_lbm *lbm;
+    cp_tau1 *tau1;             /* lbm_kernel = moments, else NULL        */
     cp_posts *posts;
     cp_ib *ib;
     cp_ard *ard;
@@ -77,7 +91,8 @@ typedef struct {
     long rows, frames, snapshots;
 } cp_sim_counts;
 
-/* Write the complete state (populations with their step parity, force
+/* Write the complete state (populations with their step parity, or the
+ * moment kernel's drho and j, force
  * field, species, bead positions, coupled counters and reaction totals,
  * output counts) to path atomically. hash_text identifies the scenario.
  * Errors: CP_ERR_IO naming the file. */

@@ -164,6 +164,14 @@ void cp_coupled_destroy(cp_coupled **sp)
     *sp = NULL;
 }
 
+cp_status cp_coupled_use_moments(cp_coupled *s, cp_tau1 *t, cp_msg *msg)
+{
+    if (t && t->lbm != s->lbm)
+        return cp_fail(msg, CP_ERR_PARAM, "the moment kernel is bound to another lattice");
+    s->tau1 = t;
+    return CP_OK;
+}
+
 /* Reset the force field to the lattice's constant body force (zero in most
  * scenes; each thread its own rows). The sweeps read only the field once the
  * coupled step owns it, so a constant body force has to live in it. */
@@ -286,7 +294,8 @@ void cp_coupled_step(cp_coupled *s)
         tick(s, CP_PHASE_ENZ, &t0);
     }
     /* 3. fluid */
-    cp_lbm_sweep(l, (int)(n & 1), 1);
+    if (s->tau1) cp_tau1_sweep(s->tau1, (int)(n & 1));
+    else cp_lbm_sweep(l, (int)(n & 1), 1);
     tick(s, CP_PHASE_LBM, &t0);
     /* 4. chemistry */
     if (do_chem) {

@@ -43,6 +43,7 @@
 
 #include "cp_common.h"
 #include "lbm.h"
+#include "lbm_tau1.h"
 #include "ib.h"
 #include "posts.h"
 #include "ard.h"
@@ -71,6 +72,9 @@ enum { CP_PHASE_IB = 0, CP_PHASE_BUOY, CP_PHASE_ENZ, CP_PHASE_LBM, CP_PHASE_FTCS
 
 typedef struct cp_coupled {
     cp_lbm *lbm;      /* required                                          */
+    cp_tau1 *tau1;    /* NULL: population sweeps; else the tau = 1 moment
+                         kernel bound to lbm does step 3 (it writes the same
+                         rho/u arrays). Not owned; cp_coupled_use_moments */
     cp_posts *posts;  /* NULL: no posts                                    */
     cp_ib *ib;        /* NULL iff posts is NULL                            */
     cp_ard *ard;      /* NULL: no species                                  */
@@ -106,6 +110,11 @@ cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
                             cp_ard *ard, int nenz, const cp_enzyme *enz,
                             cp_msg *msg);
 void cp_coupled_destroy(cp_coupled **s);
+
+/* Step 3 with the tau = 1 moment kernel t (bound to s->lbm) instead of the
+ * population sweep; NULL switches back. Errors: CP_ERR_PARAM (t is bound to
+ * another lattice). */
+cp_status cp_coupled_use_moments(cp_coupled *s, cp_tau1 *t, cp_msg *msg);
 
 /* One coupled step (see the top of this file). All threads of a region, or
  * serially. A run-time failure (non-finite bead position) is recorded in
