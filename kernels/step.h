@@ -14,7 +14,8 @@
  *  3. LBM: one fused stream-collide with Guo forcing of that field; the
  *     sweep writes rho^n and u^n (with the half-force correction, so u^n
  *     already contains the IB force of step 1: this is what makes the IB
- *     no-slip condition consistent).
+ *     no-slip condition consistent). With cp_coupled_use_moments the tau = 1
+ *     moment kernel (lbm_tau1.h) does this step and writes the same arrays.
  *  4. Chemistry (when due): FTCS C^{n+k} = C^n + k dt [transport by u^n +
  *     sources]; positivity limiting, with the product corrected so that
  *     what is produced equals what was consumed.
