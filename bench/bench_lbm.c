@@ -103,7 +103,7 @@ LBM_CASE(c_bgk_coupled, "lbm-bgk-coupled",
          "AA BGK, force field read + rho/u written (the coupled step's sweep)",
          CP_COLLIDE_BGK, 3)
 /* The tau = 1 moment kernel (kernels/lbm_tau1.h): rho/u are always written
- * (its gather pass reads them), so its baselines are lbm-bgk-moments and
+ * (the coupled step reads them), so its baselines are lbm-bgk-moments and
  * lbm-bgk-coupled. */
 LBM_CASE_K(c_tau1, "lbm-tau1", "BGK tau=1 kept as moments, constant body force, rho/u written",
            CP_COLLIDE_BGK, 2, 1)

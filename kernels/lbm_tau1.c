@@ -1,15 +1,20 @@
 /* lbm_tau1.c — BGK tau = 1 kept as moments; the contract is in lbm_tau1.h.
  *
- * The post-collision population of direction k at a cell, with the pair P
- * of k (its odd member, c_P = +/- c_k) and the cell's rho, u, F, is that of
- * lbm_collide.h at w+ = w- = 1 (k+ = k- = 1/2):
+ * The post-collision population of direction k at a cell is that of
+ * lbm_collide.h at w+ = w- = 1 (there the pre-collision populations are
+ * multiplied by (1 - w)/2 = 0), regrouped by pair P of k (its odd member,
+ * c_P = +/- c_k; sg = +1 for the odd member, -1 for the even one):
+ *     f*_k = W (E_P + sg D_P),    f*_0 = W0 base,
  *     base = (drho - rho 1.5 u.u) - 0.5 (3 u.F)
- *     sp   = W base + cu ((4.5 W) rho cu + ((9 W) 0.5) cF)
- *     dm   = ((3 W) rho) cu + ((3 W) 0.5) cF,   cu = c_P.u, cF = c_P.F
- *     f*_k = sp + dm (k odd),  sp - dm (k even);  f*_0 = W0 base
- * (the terms of the pre-collision populations are multiplied by
- * (1 - w)/2 = 0 there). Each constant is formed as there, so the compiler
- * sees the same expressions; the test measures how close the two stay.
+ *     E_P  = base + 4.5 (c_P.u)(c_P.V),  V = rho u + F
+ *     D_P  = c_P.A,                      A = 3 rho u + 1.5 F
+ * (W E_P is lbm_collide.h's even part sp, W D_P its odd part dm). Pass 1
+ * stores per cell what the 18 links need, so that a link costs 2 or 3 loads:
+ *     axis a:          E = B_a = base + 4.5 u_a V_a,       D = A_a
+ *     diagonal a + s b: E = G^s_ab = B_a + B_b - base + s 4.5 (u_a V_b + u_b V_a),
+ *                       D = A_a + s A_b
+ * (13 fields; the first version recomputed E and D from rho, u, F and base
+ * at every link: 96 loads a cell instead of 49, 1.5x slower, perf/RESULTS.md).
  */
 #include "lbm_tau1.h"
 
@@ -41,7 +46,7 @@ static void thread_rows(const cp_lbm *l, size_t *r0, size_t *r1)
 
 size_t cp_tau1_bytes(size_t ncells)
 {
-    return 9 * (ncells * sizeof(cp_real) + CP_ALIGN);
+    return (8 + CP_TAU1_NAUX) * (ncells * sizeof(cp_real) + CP_ALIGN);
 }
 
 void cp_tau1_destroy(cp_tau1 **tp)
@@ -50,7 +55,7 @@ void cp_tau1_destroy(cp_tau1 **tp)
     cp_tau1 *t = *tp;
     for (int b = 0; b < 2; b++)
         for (int k = 0; k < 4; k++) cp_free(t->state[b][k]);
-    cp_free(t->base);
+    for (int f = 0; f < CP_TAU1_NAUX; f++) cp_free(t->aux[f]);
     cp_free(t);
     *tp = NULL;
 }
@@ -72,7 +77,7 @@ cp_status cp_tau1_create(cp_tau1 **out, cp_lbm *l, cp_msg *msg)
     int ok = 1;
     for (int b = 0; b < 2; b++)
         for (int k = 0; k < 4; k++) ok &= (t->state[b][k] = cp_alloc(nb)) != NULL;
-    ok &= (t->base = cp_alloc(nb)) != NULL;
+    for (int f = 0; f < CP_TAU1_NAUX; f++) ok &= (t->aux[f] = cp_alloc(nb)) != NULL;
     if (!ok) {
         cp_tau1_destroy(&t);
         return cp_fail(msg, CP_ERR_NOMEM,
@@ -87,7 +92,7 @@ cp_status cp_tau1_create(cp_tau1 **out, cp_lbm *l, cp_msg *msg)
         size_t c0 = r0 * (size_t)l->nx, n = (r1 - r0) * (size_t)l->nx;
         for (int b = 0; b < 2; b++)
             for (int k = 0; k < 4; k++) memset(t->state[b][k] + c0, 0, n * sizeof(cp_real));
-        memset(t->base + c0, 0, n * sizeof(cp_real));
+        for (int f = 0; f < CP_TAU1_NAUX; f++) memset(t->aux[f] + c0, 0, n * sizeof(cp_real));
     }
     tau1_links(t);
     cp_tau1_load(t);
@@ -152,9 +157,16 @@ pass_local(cp_tau1 *t, int parity, size_t c0, size_t c1, const int ff)
                             *restrict Jza = t->state[parity & 1][3];
     const cp_real *restrict fxa = l->fx, *restrict fya = l->fy, *restrict fza = l->fz;
     cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux, *restrict uya = l->uy,
-                      *restrict uza = l->uz, *restrict ba = t->base;
+                      *restrict uza = l->uz;
+    cp_real *restrict Bx = t->aux[0], *restrict By = t->aux[1], *restrict Bz = t->aux[2],
+                      *restrict Ax = t->aux[3], *restrict Ay = t->aux[4], *restrict Az = t->aux[5],
+                      *restrict Gxyp = t->aux[6], *restrict Gxym = t->aux[7],
+                      *restrict Gxzp = t->aux[8], *restrict Gxzm = t->aux[9],
+                      *restrict Gyzp = t->aux[10], *restrict Gyzm = t->aux[11],
+                      *restrict Ba = t->aux[12];
     const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
                bfz = (cp_r)l->body_force[2];
+    const cp_r h = (cp_r)4.5;
 #pragma GCC ivdep
     for (size_t c = c0; c < c1; c++) {
         const cp_r Fx = ff ? fxa[c] : bfx, Fy = ff ? fya[c] : bfy, Fz = ff ? fza[c] : bfz;
@@ -170,50 +182,61 @@ pass_local(cp_tau1 *t, int parity, size_t c0, size_t c1, const int ff)
         uxa[c] = ux;
         uya[c] = uy;
         uza[c] = uz;
-        ba[c] = (drho - rho * usq15) - (cp_r)0.5 * uF3;
+        const cp_r base = (drho - rho * usq15) - (cp_r)0.5 * uF3;
+        /* V = rho u + F, A = 3 rho u + 3/2 F */
+        const cp_r Vx = rho * ux + Fx, Vy = rho * uy + Fy, Vz = rho * uz + Fz;
+        const cp_r bx = base + h * ux * Vx, by = base + h * uy * Vy, bz = base + h * uz * Vz;
+        const cp_r qxy = h * (ux * Vy + uy * Vx), qxz = h * (ux * Vz + uz * Vx),
+                   qyz = h * (uy * Vz + uz * Vy);
+        Ba[c] = base;
+        Bx[c] = bx;
+        By[c] = by;
+        Bz[c] = bz;
+        Ax[c] = (cp_r)3 * rho * ux + (cp_r)1.5 * Fx;
+        Ay[c] = (cp_r)3 * rho * uy + (cp_r)1.5 * Fy;
+        Az[c] = (cp_r)3 * rho * uz + (cp_r)1.5 * Fz;
+        Gxyp[c] = (bx + by - base) + qxy;
+        Gxym[c] = (bx + by - base) - qxy;
+        Gxzp[c] = (bx + bz - base) + qxz;
+        Gxzm[c] = (bx + bz - base) - qxz;
+        Gyzp[c] = (by + bz - base) + qyz;
+        Gyzm[c] = (by + bz - base) - qyz;
     }
 }
 
 /* ---- pass 2: gather the streamed populations, sum the new moments ------ */
 
-/* c * v for a stencil component known at compile time; -0.0 is the exact
- * neutral element of +, so absent components fold away. */
-#define CP_CT(c, v) ((c) ? (cp_r)(c) * (v) : (cp_r)-0.0)
-
 /* The 19 populations arriving at cell c: direction k comes from cell
- * c + off[k] as pair P's sp + sg[k] dm there (sg = +1 for the odd member,
- * -1 for the even one; flipped with off = 0 for a link into a wall). */
+ * c + off[k] as W (E_P + sg[k] D_P) there, P the pair of k (sg = +1 for the
+ * odd member, -1 for the even one; flipped with off = 0 for a link into a
+ * wall). E_P, D_P come from pass 1's fields: axis a: E = B_a, D = A_a;
+ * diagonal e_a + s e_b: E = G^s_ab, D = A_a + s A_b. */
 static inline __attribute__((always_inline)) void
-gather_cell(const cp_tau1 *t, const cp_real *restrict rhoa, const cp_real *restrict uxa,
-            const cp_real *restrict uya, const cp_real *restrict uza,
-            const cp_real *restrict fxa, const cp_real *restrict fya,
-            const cp_real *restrict fza, const cp_real *restrict ba, const int ff,
-            const cp_r bfx, const cp_r bfy, const cp_r bfz, size_t c,
-            const ptrdiff_t *restrict off, const cp_r *restrict sg, cp_real *restrict Do,
-            cp_real *restrict Jxo, cp_real *restrict Jyo, cp_real *restrict Jzo)
+gather_cell(const cp_real *const *restrict aux, size_t c, const ptrdiff_t *restrict off,
+            const cp_r *restrict sg, cp_real *restrict Do, cp_real *restrict Jxo,
+            cp_real *restrict Jyo, cp_real *restrict Jzo)
 {
     const cp_r W1 = (cp_r)CP_W1, W2 = (cp_r)CP_W2;
-    const cp_r bW1 = (cp_r)4.5 * W1, bW2 = (cp_r)4.5 * W2;
-    const cp_r cW1 = (cp_r)9 * W1 * (cp_r)0.5, cW2 = (cp_r)9 * W2 * (cp_r)0.5;
-    const cp_r eW1 = (cp_r)3 * W1, eW2 = (cp_r)3 * W2;
-    const cp_r hW1 = (cp_r)3 * W1 * (cp_r)0.5, hW2 = (cp_r)3 * W2 * (cp_r)0.5;
     cp_r g[CP_Q];
-    g[0] = (cp_r)CP_W0 * ba[c];
+    g[0] = (cp_r)CP_W0 * aux[12][c];
 #define CP_X_GATHER(k, o, cx, cy, cz, w)                                       \
     if (k) {                                                                   \
-        /* pair P: the odd member's velocity */                                \
+        /* pair P: the odd member's velocity; its first nonzero component  \
+         * is +1 (d3q19.h) */                                                  \
         const int px = (k) & 1 ? (cx) : -(cx), py = (k) & 1 ? (cy) : -(cy),    \
                   pz = (k) & 1 ? (cz) : -(cz);                                 \
-        const int diag = ((cx) != 0) + ((cy) != 0) + ((cz) != 0) == 2;         \
+        const int nnz = (px != 0) + (py != 0) + (pz != 0);                     \
+        const int ia = px ? 0 : (py ? 1 : 2), ib = px ? (py ? 1 : 2) : 2;      \
+        const int sb = ib == 1 ? py : pz;                                      \
         const size_t q = (size_t)((ptrdiff_t)c + off[k]);                      \
-        const cp_r cu = CP_CT(px, uxa[q]) + CP_CT(py, uya[q]) + CP_CT(pz, uza[q]); \
-        const cp_r cF = CP_CT(px, ff ? fxa[q] : bfx) + CP_CT(py, ff ? fya[q] : bfy) + \
-                        CP_CT(pz, ff ? fza[q] : bfz);                          \
-        const cp_r rq = rhoa[q];                                               \
-        const cp_r sp = (diag ? W2 : W1) * ba[q] +                             \
-                        cu * (((diag ? bW2 : bW1) * rq) * cu + (diag ? cW2 : cW1) * cF); \
-        const cp_r dm = ((diag ? eW2 : eW1) * rq) * cu + (diag ? hW2 : hW1) * cF; \
-        g[k] = sp + sg[k] * dm;                                                \
+        if (nnz == 1) {                                                        \
+            g[k] = W1 * (aux[ia][q] + sg[k] * aux[3 + ia][q]);                 \
+        } else {                                                               \
+            const int ig = 6 + 2 * (ia + ib - 1) + (sb < 0);                   \
+            const cp_r D = sb > 0 ? aux[3 + ia][q] + aux[3 + ib][q]            \
+                                  : aux[3 + ia][q] - aux[3 + ib][q];           \
+            g[k] = W2 * (aux[ig][q] + sg[k] * D);                              \
+        }                                                                      \
     }
     CP_D3Q19_LIST(CP_X_GATHER)
 #undef CP_X_GATHER
@@ -283,12 +306,7 @@ pass_gather(cp_tau1 *t, int parity, size_t r0, size_t r1, const int ff)
     cp_real *const *o = t->state[(parity + 1) & 1];
     cp_real *restrict Do = o[0], *restrict Jxo = o[1], *restrict Jyo = o[2],
                       *restrict Jzo = o[3];
-    const cp_real *restrict rhoa = l->rho, *restrict uxa = l->ux, *restrict uya = l->uy,
-                            *restrict uza = l->uz, *restrict fxa = l->fx,
-                            *restrict fya = l->fy, *restrict fza = l->fz,
-                            *restrict ba = t->base;
-    const cp_r bfx = (cp_r)l->body_force[0], bfy = (cp_r)l->body_force[1],
-               bfz = (cp_r)l->body_force[2];
+    const cp_real *const *restrict aux = (const cp_real *const *)t->aux;
 #define CP_ROW_CLASS(r)                                                        \
     (3 * axis_class((int)((r) % (size_t)ny), ny) + 9 * axis_class((int)((r) / (size_t)ny), nz))
     for (size_t r = r0; r < r1;) {
@@ -307,18 +325,15 @@ pass_gather(cp_tau1 *t, int parity, size_t r0, size_t r1, const int ff)
             const cp_r *restrict sg = t->sg[yz + 1];
 #pragma GCC ivdep
             for (size_t c = r * (size_t)nx + 1; c < e * (size_t)nx - 1; c++)
-                gather_cell(t, rhoa, uxa, uya, uza, fxa, fya, fza, ba, ff, bfx, bfy, bfz, c,
-                            off, sg, Do, Jxo, Jyo, Jzo);
+                gather_cell(aux, c, off, sg, Do, Jxo, Jyo, Jzo);
         }
         /* the row ends: wrap or wall in x */
         for (; r < e; r++) {
             const size_t row = r * (size_t)nx;
-            gather_cell(t, rhoa, uxa, uya, uza, fxa, fya, fza, ba, ff, bfx, bfy, bfz, row,
-                        t->off[yz], t->sg[yz], Do, Jxo, Jyo, Jzo);
+            gather_cell(aux, row, t->off[yz], t->sg[yz], Do, Jxo, Jyo, Jzo);
             if (nx >= 2)
-                gather_cell(t, rhoa, uxa, uya, uza, fxa, fya, fza, ba, ff, bfx, bfy, bfz,
-                            row + (size_t)nx - 1, t->off[yz + 2], t->sg[yz + 2], Do, Jxo, Jyo,
-                            Jzo);
+                gather_cell(aux, row + (size_t)nx - 1, t->off[yz + 2], t->sg[yz + 2], Do, Jxo,
+                            Jyo, Jzo);
         }
     }
 #undef CP_ROW_CLASS
@@ -326,8 +341,7 @@ pass_gather(cp_tau1 *t, int parity, size_t r0, size_t r1, const int ff)
 
 static void local_0(cp_tau1 *t, int p, size_t a, size_t b) { pass_local(t, p, a, b, 0); }
 static void local_1(cp_tau1 *t, int p, size_t a, size_t b) { pass_local(t, p, a, b, 1); }
-static void gather_0(cp_tau1 *t, int p, size_t a, size_t b) { pass_gather(t, p, a, b, 0); }
-static void gather_1(cp_tau1 *t, int p, size_t a, size_t b) { pass_gather(t, p, a, b, 1); }
+static void gather_all(cp_tau1 *t, int p, size_t a, size_t b) { pass_gather(t, p, a, b, 1); }
 
 void cp_tau1_sweep(cp_tau1 *t, int parity)
 {
@@ -337,7 +351,7 @@ void cp_tau1_sweep(cp_tau1 *t, int parity)
     const int ff = l->use_force_field ? 1 : 0;
     (ff ? local_1 : local_0)(t, parity, r0 * (size_t)l->nx, r1 * (size_t)l->nx);
     cp_team_barrier(); /* pass 2 reads the neighbours' rows */
-    (ff ? gather_1 : gather_0)(t, parity, r0, r1);
+    gather_all(t, parity, r0, r1);
     cp_team_barrier();
 }
 
@@ -373,9 +387,9 @@ double cp_tau1_mass(const cp_tau1 *t)
 
 double cp_tau1_bytes_per_update(const cp_tau1 *t)
 {
-    /* pass 1: drho, j (+ F) in, rho, u, base out; pass 2: rho, u, base
-     * (+ F) in, drho, j out */
-    double v = 4 + 5 + 5 + 4;
-    if (t->lbm->use_force_field) v += 6;
+    /* pass 1: drho, j (+ F) in, rho, u and the combinations out; pass 2:
+     * the combinations in, drho, j out */
+    double v = 4 + 4 + CP_TAU1_NAUX + CP_TAU1_NAUX + 4;
+    if (t->lbm->use_force_field) v += 3;
     return v * sizeof(cp_real);
 }

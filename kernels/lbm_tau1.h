@@ -20,15 +20,14 @@
  *   1. local:  rho = 1 + drho, u = (j + F/2)/rho, written to the lattice's
  *              rho/ux/uy/uz arrays (exactly the arrays and values the
  *              population sweep writes: rho^n, u^n with this step's force),
- *              and one scalar of the equilibrium per cell ("base");
+ *              and 13 per-cell combinations of rho, u, F (lbm_tau1.c);
  *   2. gather: for each cell, the 19 streamed populations computed on the
- *              fly from the neighbours' rho, u, F, base, summed into drho, j
- *              of step n+1 (the other buffer).
+ *              fly from the neighbours' combinations (2-3 per link), summed
+ *              into drho, j of step n+1 (the other buffer).
  * drho (not rho) is stored for the reason the populations are stored
  * shifted: rho - 1 ~ 1e-5 would lose its low digits in 1 + drho.
- * The arithmetic of f_i* is the population kernel's (lbm_collide.h) with
- * w+ = w- = 1 written out term by term, so the two agree to round-off
- * (tests/lbm/test_lbm_tau1.c states the bound).
+ * f_i* is the population kernel's (lbm_collide.h) at w+ = w- = 1, regrouped;
+ * the two agree to round-off (tests/lbm/test_lbm_tau1.c states the bound).
  *
  * The object is bound to a cp_lbm: it uses its geometry, periodic flags,
  * force field (or constant body force when use_force_field = 0), moment
@@ -36,9 +35,10 @@
  * not used while the moment kernel runs (they stay allocated).
  *
  * Bytes per fluid-cell update (double): pass 1 reads drho, j, F (7) and
- * writes rho, u, base (5); pass 2 reads rho, u, F, base (8, the stencil
- * reuse in cache) and writes drho, j (4): 24 values = 192 B, against 45
- * values = 360 B for the population sweep with force field and moments.
+ * writes rho, u and the 13 combinations (17); pass 2 reads the 13 (the
+ * stencil reuse in cache) and writes drho, j (4): 41 values = 328 B, against
+ * 45 values = 360 B for the population sweep with force field and moments.
+ * (Fusing the passes plane by plane would keep the 13 in cache: 15 values.)
  */
 #ifndef CP_LBM_TAU1_H
 #define CP_LBM_TAU1_H
@@ -49,7 +49,10 @@
 typedef struct cp_tau1 {
     cp_lbm *lbm;           /* not owned                                    */
     cp_real *state[2][4];  /* [n & 1][drho, jx, jy, jz] at step n          */
-    cp_real *base;         /* pass 1 -> pass 2 scratch, one per cell       */
+    /* pass 1 -> pass 2 scratch per cell: B_x, B_y, B_z, A_x, A_y, A_z,
+     * G+_xy, G-_xy, G+_xz, G-_xz, G+_yz, G-_yz, base (lbm_tau1.c) */
+#define CP_TAU1_NAUX 13
+    cp_real *aux[CP_TAU1_NAUX];
     /* links by cell class (first / interior / last on each axis, x + 3 y +
      * 9 z): where direction k comes from, as an offset from the cell, and
      * the sign of the pair's odd part (bounce-back flips it, offset 0) */
@@ -75,7 +78,7 @@ void cp_tau1_load(cp_tau1 *t);
 
 /* One step n -> n+1 with parity = n & 1 (state read from buffer parity,
  * written to the other). Writes rho^n, u^n to the lattice's moment arrays
- * (always: pass 2 reads them). Work-shares like cp_lbm_sweep: call it from
+ * (always). Work-shares like cp_lbm_sweep: call it from
  * every thread of a parallel region or outside one. Ends with a barrier.
  * Does not touch l->step. */
 void cp_tau1_sweep(cp_tau1 *t, int parity);
