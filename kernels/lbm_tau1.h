@@ -38,7 +38,8 @@
  * writes rho, u and the 13 combinations (17); pass 2 reads the 13 (the
  * stencil reuse in cache) and writes drho, j (4): 41 values = 328 B, against
  * 45 values = 360 B for the population sweep with force field and moments.
- * (Fusing the passes plane by plane would keep the 13 in cache: 15 values.)
+ * Kept in cache between the passes (fused, blocked in y and z: not done,
+ * perf/RESULTS.md) it would be 15 values.
  */
 #ifndef CP_LBM_TAU1_H
 #define CP_LBM_TAU1_H

@@ -2,10 +2,12 @@
  * kernel at tau = 1 BGK, against Poiseuille theory, and 1 vs 2 threads.
  *
  * Equivalence tolerance. Both kernels evaluate the same post-collision
- * populations f*_i = f^eq + F_i/2 and the same sums; they differ only where
- * the compiler contracts a different a*b + c into an FMA, and in that the
- * population kernel stores the 19 populations in cp_real between steps (the
- * moment kernel keeps drho and j instead). Per step the moments of a cell
+ * populations f*_i = f^eq + F_i/2 and sum them in the same order; they
+ * round differently because the moment kernel groups the terms of f*_i
+ * otherwise (per-cell combinations, kernels/lbm_tau1.c), because FMA
+ * contraction differs, and because the population kernel stores the 19
+ * populations in cp_real between steps (the moment kernel keeps drho and j
+ * instead). Per step the moments of a cell
  * are sums of 19 terms, each a product of ~6 rounded operations, so two
  * evaluations differ by at most ~25 ulp of the largest term; with shifted
  * populations those terms are ~w (|drho| + 3|u|) <= U, U the scale
