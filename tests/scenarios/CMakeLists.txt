@@ -1,0 +1,14 @@
+# tests/scenarios: the paper's scenario files (driver/scenarios, issue 6).
+# Cases: info (every driver/scenarios/*.ini passes `chemopost info` and runs
+# 1 s of physical time; the glob is taken when the test runs, so new files are
+# covered), upright (a 60 s fig1.ini run: the central CAT post stays upright,
+# the bound and its reasoning in test_scenarios.py).
+if(TARGET chemopost AND CP_PYTHON)
+  foreach(case info upright)
+    add_test(NAME scenarios_${case}
+             COMMAND ${CP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_scenarios.py
+                     --exe $<TARGET_FILE:chemopost> --src ${CMAKE_SOURCE_DIR}
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/work_${case} ${case})
+    set_tests_properties(scenarios_${case} PROPERTIES LABELS unit TIMEOUT 300)
+  endforeach()
+endif()
