@@ -360,33 +360,56 @@ def cmd_report(args):
     import matplotlib.pyplot as plt
     run = load(args.run)
     a, d = analyse(run)
-    ex = exponents([load(p) for p in args.ref] + [run])
+    args.ref_runs = [load(p) for p in args.ref]
+    ex = exponents(args.ref_runs + [run])
     T, Cm, Cb, R = project(run, d, run["K_M"], run["r_m"], run["beta"], ex["g"])
     pr = predictions(run, d, a, run["K_M"], run["r_m"], run["beta"], ex)
     u_proj = a["u_plateau"] * (R / a["R_end"]) ** ex["p_end"]
     lg = load(args.long) if args.long else None
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    st = load(args.state) if args.state else None
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.3))
     h = 1 / 3600.0
-    ax[0].plot(run["t"] * h, run["u"] * 1e6, "C0", lw=1.5, label=f"run ({run['t'][-1] / 60:.0f} min)")
-    if lg:
-        ax[0].plot(lg["t"] * h, lg["u"] * 1e6, "C1", lw=1, label=f"check run ({lg['t'][-1] / 3600:.1f} h)")
-    sel = (T > run["t"][-1]) & (T <= 1.1 * T_HALF)
-    ax[0].plot(T[sel] * h, u_proj[sel] * 1e6, "C0--", lw=1, label="projection: u ~ (beta R)^p_end")
-    ax[0].plot([T_PEAK * h], [U_PEAK * 1e6], "k*", ms=12, label="paper: 5 um/s at 6 min")
-    ax[0].plot([T_HALF * h], [U_4H * 1e6], "ks", ms=8, label="paper: 3.5 um/s at 4 h")
-    ax[0].set_xlabel("time (h)")
+    # (a) the transient, in minutes
+    m = 1 / 60.0
+    ax[0].plot(run["t"] * m, run["u"] * 1e6, "C0", lw=1.5, label="run")
+    for r0, c0 in [(x, f"C{i + 4}") for i, x in enumerate(args.ref_runs)]:
+        ax[0].plot(r0["t"] * m, r0["u"] * 1e6, c0, lw=0.8,
+                   label=f"earlier run: beta {r0['beta']:.3g} 1/mM, r_m {r0['r_m']:.3g} mol/s")
+    ax[0].plot([T_PEAK * m], [U_PEAK * 1e6], "k*", ms=12, label="paper: peak 5 um/s at ~6 min")
+    ax[0].axvline(a["t_peak"] * m, color="C0", ls=":", lw=1)
+    ax[0].set_xlim(0, min(run["t"][-1] * m, 40))
+    ax[0].set_xlabel("time (min)")
     ax[0].set_ylabel("mean |u| (um/s)")
     ax[0].set_ylim(bottom=0)
-    ax[0].legend(fontsize=8)
-    ax[1].plot(run["t"] * h, run["C"], "C0", lw=1.5, label="run: mean C")
-    ax[1].plot(run["t"] * h, d["Cb"], "C2", lw=1, label="run: C at the beads (from the rate)")
+    ax[0].legend(fontsize=7)
+    ax[0].set_title("the transient", fontsize=9)
+    # (b) 4 h
+    ax[1].plot(run["t"] * h, run["u"] * 1e6, "C0", lw=1.5, label=f"run ({run['t'][-1] / 60:.0f} min)")
     if lg:
-        ax[1].plot(lg["t"] * h, lg["C"], "C1", lw=1, label="check run: mean C")
-    ax[1].plot(T[sel] * h, Cm[sel], "C0--", lw=1, label="projection (Michaelis-Menten, run's G)")
-    ax[1].plot([T_HALF * h], [0.5 * run["C0"]], "ks", ms=8, label="paper: C0/2 at 4 h")
+        ax[1].plot(lg["t"] * h, lg["u"] * 1e6, "C1", lw=1, label=f"check run ({lg['t'][-1] / 3600:.1f} h)")
+    sel = (T > run["t"][-1]) & (T <= 1.1 * T_HALF)
+    ax[1].plot(T[sel] * h, u_proj[sel] * 1e6, "C0--", lw=1, label="projection: u ~ R^p_end")
+    if st:
+        ax[1].plot((T_HALF + st["t"]) * h, st["u"] * 1e6, "C3", lw=1,
+                   label=f"state run: C0 = {st['C0']:g} mM, drawn from 4 h on")
+    ax[1].plot([T_PEAK * h], [U_PEAK * 1e6], "k*", ms=12, label="paper: 5 um/s at 6 min")
+    ax[1].plot([T_HALF * h], [U_4H * 1e6], "ks", ms=8, label="paper: 3.5 um/s at 4 h")
     ax[1].set_xlabel("time (h)")
-    ax[1].set_ylabel("concentration (mM)")
-    ax[1].legend(fontsize=8)
+    ax[1].set_ylabel("mean |u| (um/s)")
+    ax[1].set_ylim(bottom=0)
+    ax[1].legend(fontsize=7)
+    ax[1].set_title("4 hours", fontsize=9)
+    ax[2].plot(run["t"] * h, run["C"], "C0", lw=1.5, label="run: mean C")
+    ax[2].plot(run["t"] * h, d["Cb"], "C2", lw=1, label="run: C at the beads (from the rate)")
+    if lg:
+        ax[2].plot(lg["t"] * h, lg["C"], "C1", lw=1, label="check run: mean C")
+    ax[2].plot(T[sel] * h, Cm[sel], "C0--", lw=1, label="projection: Michaelis-Menten, C_b = C - G R")
+    ax[2].plot(T[sel] * h, Cb[sel], "C2--", lw=1, label="projection: C at the beads")
+    ax[2].plot([T_HALF * h], [0.5 * run["C0"]], "ks", ms=8, label="paper: C0/2 at 4 h")
+    ax[2].set_xlabel("time (h)")
+    ax[2].set_ylabel("concentration (mM)")
+    ax[2].legend(fontsize=7)
+    ax[2].set_title("fuel", fontsize=9)
     fig.suptitle(f"calibrate.ini: K_M = {run['K_M']:.4g} mM, S r_m = {run['r_m']:.3g} mol/s per bead, "
                  f"beta = {run['beta']:.3g} 1/mM", fontsize=10)
     fig.tight_layout()
@@ -395,7 +418,7 @@ def cmd_report(args):
             ("time of the peak", "~6 min", f"{a['t_peak'] / 60:.2f} min", f"{a['t_peak'] / T_PEAK - 1:+.1%}", "run"),
             ("mean C halved", "~4 h", f"{pr['t_half'] / 3600:.3f} h", f"{pr['t_half'] / T_HALF - 1:+.1%}",
              "projection"),
-            ("mean |u| after 4 h", "3.5 um/s", f"{pr['u_4h'] * 1e6:.3f} um/s", f"{pr['u_4h'] / U_4H - 1:+.1%}",
+            ("mean \\|u\\| after 4 h", "3.5 um/s", f"{pr['u_4h'] * 1e6:.3f} um/s", f"{pr['u_4h'] / U_4H - 1:+.1%}",
              "projection")]
     if lg:
         lt, lu, lC = lg["t"], lg["u"], lg["C"]
@@ -406,8 +429,16 @@ def cmd_report(args):
         if lC[-1] <= 0.5 * lg["C0"]:
             th = float(np.interp(0.5 * lg["C0"], lC[::-1], lt[::-1]))
             rows.append(("mean C halved", "~4 h", f"{th / 3600:.3f} h", f"{th / T_HALF - 1:+.1%}", "check run"))
-        rows.append(("mean |u| after 4 h", "3.5 um/s", f"{u4 * 1e6:.3f} um/s", f"{u4 / U_4H - 1:+.1%}",
+        rows.append(("mean \\|u\\| after 4 h", "3.5 um/s", f"{u4 * 1e6:.3f} um/s", f"{u4 / U_4H - 1:+.1%}",
                      f"check run {at}"))
+    if st:
+        sa, sd = analyse(st)
+        R_4h = float(np.interp(T_HALF, T, R))
+        rows.append(("mean-speed plateau at mean C = C0/2", "3.5 um/s (at 4 h)", f"{sa['u_plateau'] * 1e6:.3f} um/s",
+                     f"{sa['u_plateau'] / U_4H - 1:+.1%}", f"state run (C0 = {st['C0']:g} mM), last 10 of "
+                     f"{st['t'][-1] / 60:.0f} min"))
+        rows.append(("consumption at mean C = C0/2", f"model: {R_4h:.4g} mol/s", f"{sa['R_end']:.4g} mol/s",
+                     f"{sa['R_end'] / R_4h - 1:+.1%}", "state run vs the projection at 4 h"))
     with open(args.table, "w") as fo:
         fo.write("| observable | paper | chemopost | difference | from |\n|---|---|---|---|---|\n")
         for r in rows:
@@ -424,7 +455,8 @@ def main():
     s = sub.add_parser("check"); s.add_argument("run"); s.set_defaults(f=cmd_check)
     s = sub.add_parser("report")
     s.add_argument("run")
-    s.add_argument("--long")
+    s.add_argument("--long", help="a 4 h run of the calibrated scene")
+    s.add_argument("--state", help="a run of the calibrated scene started at C0 = the projected C(4 h)")
     s.add_argument("--ref", nargs="*", default=[], help="earlier runs for the exponents")
     s.add_argument("--png", required=True)
     s.add_argument("--table", required=True)
