@@ -8,12 +8,23 @@ physics and the assumptions):
 
 Subcommands (run with /usr/bin/python3: it has numpy, h5py, matplotlib):
 
-  analyse RUN.h5            the run's observables and the derived relations
-  propose RUN.h5 [RUN.h5..] the next K_M, r_m, beta from the run(s)
+  analyse RUN.h5            the run's observables, the derived relations and
+                            its own projection (exponents from it alone)
+  propose RUN.h5 [RUN.h5..] the next K_M, r_m, beta from the last run, the
+                            exponents from it and an earlier one; prints the
+                            next command and "converged" (r_m and beta move
+                            by less than TOL)
   check RUN.h5              a long (4 h) run: the observables read directly
-  report RUN.h5 [--long RUN4H.h5] --png FIG.png --table TABLE.md
+  report RUN.h5 [--ref EARLIER.h5 ...] [--state STATE.h5] [--long RUN4H.h5]
+         --png FIG.png --table TABLE.md
                             the figure (mean |u| and mean C vs time against
-                            the targets) and the table of how close each lands
+                            the targets) and the table of how close each
+                            lands; --state: a run started at the projected
+                            C(4 h), compared with the projection at its mean C
+
+Runs are read from their HDF5 files (/timeseries, the scenario text and its
+--set overrides in the root attributes), so any chemopost run of a one-
+species, one-enzyme scene can be analysed.
 
 The model behind "propose" (no 4 h runs needed):
   * consumption R(t) = -dN/dt from the run's total amount N(t) (closed box,
@@ -25,7 +36,8 @@ The model behind "propose" (no 4 h runs needed):
     flow, so G is a property of the geometry and the flow, not of r_m, K_M;
   * Cbar(t) for any (K_M, r_m) by integrating dCbar/dt = -R/V with
     C_b = Cbar - G R (a quadratic for C_b), G(t) measured up to the end of
-    the run and its last-10-min mean after that;
+    the run and its last-10-min mean after that, scaled as (beta R)^-g with
+    the flow (measured between two runs);
   * velocity: while R is nearly constant (it is over a run), beta and the
     kinetics enter the flow only through the buoyancy source beta R (the
     deficit field is linear in R for a given flow, the flow depends on beta
@@ -33,8 +45,12 @@ The model behind "propose" (no 4 h runs needed):
     overshoot u_end ~ (beta R_end)^p_end and t_peak ~ (beta R)^-q, with the
     exponents measured by the secant between two runs of different beta R
     (Stokes flow with a frozen concentration field would give p = 1; the
-    measured p < 1 because the flow also advects the deficit, Pe ~ 4).
-    After the run, u(t) = u_end (R(t) / R_end)^p_end (quasi-steady plateau).
+    measured p < 1 because the flow also advects the deficit, Pe ~ 4);
+    p_end from the run's own plateau slope. After the run,
+    u(t) = u_end (R(t) / R_end)^p_end (quasi-steady plateau);
+  * K_M from u(4 h) / u_peak = 3.5 / 5 when some K_M in [0.01, 100] C0 meets
+    it, else K_LINEAR C0 (first-order kinetics, the closest), then S r_m from
+    the half-life and beta from the peak.
 """
 import argparse
 import configparser
@@ -50,7 +66,7 @@ U_PEAK = 5e-6       # m/s, paper Sec. III A
 T_PEAK = 6 * 60.0   # s
 U_4H = 3.5e-6       # m/s
 T_HALF = 4 * 3600.0 # s
-TOL = 0.03          # stop when every projected observable is within 3 %
+TOL = 0.01          # a proposal that moves r_m and beta by less than this: stop
 PLATEAU = 600.0     # s: after the overshoot, the quasi-steady plateau
 K_LINEAR = 10.0     # K_M / C0 taken when only first-order kinetics comes close
 
@@ -339,6 +355,9 @@ def cmd_analyse(args):
 def cmd_propose(args):
     runs = [load(p) for p in args.runs]
     pr = propose(runs)
+    last = runs[-1]
+    pr["change"] = {k: pr[k] / last[k] - 1 for k in ("K_M", "r_m", "beta")}
+    pr["converged"] = all(abs(v) < TOL for v in pr["change"].values())
     print(json.dumps(pr, indent=1))
     print("next run: chemopost run driver/scenarios/calibrate.ini " +
           " ".join(f"--set '{x}'" for x in fmt_params(pr["K_M"], pr["r_m"], pr["beta"])))
@@ -432,13 +451,17 @@ def cmd_report(args):
         rows.append(("mean \\|u\\| after 4 h", "3.5 um/s", f"{u4 * 1e6:.3f} um/s", f"{u4 / U_4H - 1:+.1%}",
                      f"check run {at}"))
     if st:
+        # the state run consumes too: compare at its own mean C (last 10 min)
         sa, sd = analyse(st)
-        R_4h = float(np.interp(T_HALF, T, R))
-        rows.append(("mean-speed plateau at mean C = C0/2", "3.5 um/s (at 4 h)", f"{sa['u_plateau'] * 1e6:.3f} um/s",
-                     f"{sa['u_plateau'] / U_4H - 1:+.1%}", f"state run (C0 = {st['C0']:g} mM), last 10 of "
-                     f"{st['t'][-1] / 60:.0f} min"))
-        rows.append(("consumption at mean C = C0/2", f"model: {R_4h:.4g} mol/s", f"{sa['R_end']:.4g} mol/s",
-                     f"{sa['R_end'] / R_4h - 1:+.1%}", "state run vs the projection at 4 h"))
+        late = st["t"] >= st["t"][-1] - 600.0
+        Cs = float(np.mean(st["C"][late]))
+        ts = float(np.interp(Cs, Cm[::-1], T[::-1]))  # when the projection has that mean C
+        u_m, R_m = float(np.interp(ts, T, u_proj)), float(np.interp(ts, T, R))
+        at = f"state run (C0 = {st['C0']:g} mM, last 10 of {st['t'][-1] / 60:.0f} min: mean C {Cs:.2f} mM)"
+        rows.append(("mean \\|u\\| at that mean C", f"projection at {ts / 3600:.2f} h: {u_m * 1e6:.3f} um/s",
+                     f"{sa['u_plateau'] * 1e6:.3f} um/s", f"{sa['u_plateau'] / u_m - 1:+.1%}", at))
+        rows.append(("consumption at that mean C", f"projection: {R_m:.4g} mol/s", f"{sa['R_end']:.4g} mol/s",
+                     f"{sa['R_end'] / R_m - 1:+.1%}", at))
     with open(args.table, "w") as fo:
         fo.write("| observable | paper | chemopost | difference | from |\n|---|---|---|---|---|\n")
         for r in rows:
