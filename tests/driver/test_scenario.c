@@ -77,9 +77,10 @@ static void test_default(const char *dir)
     cp_check(strcmp(h->name, "H2O2") == 0, "species H2O2");
     cp_check_rel(h->C0, 50.0, 1e-12, "C0 = 50 mM = 50 mol/m^3");
     cp_check_rel(h->D, 1.4e-9, 1e-12, "D = 1.4e-9 m^2/s");
-    cp_check_rel(h->beta, 2e-4, 1e-12, "beta = 2e-4 1/mM = 2e-4 m^3/mol");
-    cp_check_rel(s->enzymes[0].K_M, 37.5, 1e-12, "K_M = 37.5 mM");
-    cp_check_rel(s->enzymes[0].r_m, 1e-10, 1e-12, "S r_m = 1e-10 mol/s");
+    /* the calibrated values (driver/scenarios/CALIBRATION.md) */
+    cp_check_rel(h->beta, 1.67e-4, 1e-12, "beta = 1.67e-4 1/mM = 1.67e-4 m^3/mol");
+    cp_check_rel(s->enzymes[0].K_M, 500.0, 1e-12, "K_M = 500 mM");
+    cp_check_rel(s->enzymes[0].r_m, 9.41e-11, 1e-12, "S r_m = 9.41e-11 mol/s");
     cp_check(s->enzymes[0].reactant == 0 && s->enzymes[0].product == -1, "CAT: H2O2 -> (implicit)");
 
     cp_derived_list d = {0};
@@ -88,8 +89,8 @@ static void test_default(const char *dir)
         cp_check_rel(cp_derived_get(&d, "nu_lattice"), 0.501 / 3, 1e-12, "derived nu_lattice = (tau - 1/2)/3");
         cp_check_rel(cp_derived_get(&d, "D_lattice.H2O2"), 1.4e-9 * 1.67e-3 / 1e-8, 1e-12,
                      "derived D dt/dx^2 = 2.338e-4");
-        /* Gr = g beta C0 H^3 / nu^2 = 9.81 * 2e-4 * 50 * 1e-9 / 1e-12 = 98.1 */
-        cp_check_rel(cp_derived_get(&d, "Gr.H2O2"), 98.1, 1e-12, "derived Gr = 98.1");
+        /* Gr = g beta C0 H^3 / nu^2 = 9.81 * 1.67e-4 * 50 * 1e-9 / 1e-12 = 81.9135 */
+        cp_check_rel(cp_derived_get(&d, "Gr.H2O2"), 81.9135, 1e-12, "derived Gr = 81.9135");
         cp_check_rel(cp_derived_get(&d, "Ma"), 5e-6 * 1.67e-3 / 1e-4 * sqrt(3.0), 1e-12,
                      "derived Ma = U dt/dx sqrt(3)");
         cp_check_rel(cp_derived_get(&d, "Re"), 5e-6 * 1e-3 / 1e-6, 1e-12, "derived Re = U H / nu = 5e-3");
@@ -97,7 +98,7 @@ static void test_default(const char *dir)
         cp_check_rel(cp_derived_get(&d, "g_lattice"), 9.81 * 1.67e-3 * 1.67e-3 / 1e-4, 1e-12,
                      "derived g dt^2/dx");
         /* well-mixed half-life V (K_M ln 2 + C0/2) / (5 r_m) with V = 16 mm^3 */
-        cp_check_rel(cp_derived_get(&d, "t_half.CAT"), 1.6e-8 * (37.5 * log(2.0) + 25.0) / 5e-10, 1e-12,
+        cp_check_rel(cp_derived_get(&d, "t_half.CAT"), 1.6e-8 * (500.0 * log(2.0) + 25.0) / (5 * 9.41e-11), 1e-12,
                      "derived well-mixed t_half (CAT)");
         cp_check(cp_derived_get(&d, "posts") == 2 && cp_derived_get(&d, "species") == 1,
                  "derived counts: 2 posts, 1 species");

@@ -7,6 +7,7 @@
   upright  fig1.ini for 60 s: the central CAT post stays upright (paper Sec.
            III A: "the active post remains upright") while the passive post
            near the corner is carried by the flow.
+  Runs use --threads 1 (two OpenMP threads stall on a loaded machine).
 
 The upright bound. The posts are soft against this flow: the first bending
 mode of a clamped post relaxes in xi L^4 / (1.875^4 kappa_b) ~ 4000 s (xi =
@@ -51,7 +52,7 @@ def case_info(a):
         prefix = os.path.join(a.work, name[:-4])
         rc, out, err = run(a.exe, "run", f, "--set", "run.duration=1s", "--set", "analysis.transient=0s",
                            "--set", "run.output_interval=0.5s", "--output", prefix, "--no-plot", "--quiet",
-                           timeout=240)
+                           "--threads", "1", timeout=240)
         ok = rc == 0 and os.path.exists(prefix + ".h5")
         if ok:
             with h5py.File(prefix + ".h5", "r") as h:
@@ -67,7 +68,7 @@ def case_upright(a):
     prefix = os.path.join(a.work, "fig1_60s")
     rc, out, err = run(a.exe, "run", f, "--set", "run.duration=60s", "--set", "analysis.transient=0s",
                        "--set", "run.snapshot_interval=0s", "--set", "run.checkpoint_interval=0s",
-                       "--output", prefix, "--no-plot", "--quiet", timeout=280)
+                       "--output", prefix, "--no-plot", "--quiet", "--threads", "1", timeout=280)
     check(rc == 0, f"fig1.ini 60 s run (exit {rc}) {err.strip()[:300]}")
     if rc != 0:
         return
