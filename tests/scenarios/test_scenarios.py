@@ -4,9 +4,10 @@
   info     every driver/scenarios/*.ini (globbed now, so new files are covered)
            passes `chemopost info` (exit 0, "all checks passed") and runs 1 s of
            physical time (600 steps) to a finite, complete run file.
-  upright  fig1.ini for 60 s: the central CAT post stays upright (paper Sec.
-           III A: "the active post remains upright") while the passive post
-           near the corner is carried by the flow.
+  upright  fig1.ini for 60 s (--duration; 20 s in the Asan build): the central
+           CAT post stays upright (paper Sec. III A: "the active post remains
+           upright") while the passive post near the corner is carried by the
+           flow.
   Runs use --threads 1 (two OpenMP threads stall on a loaded machine).
 
 The upright bound. The posts are soft against this flow: the first bending
@@ -65,11 +66,11 @@ def case_info(a):
 
 def case_upright(a):
     f = os.path.join(a.src, "driver", "scenarios", "fig1.ini")
-    prefix = os.path.join(a.work, "fig1_60s")
-    rc, out, err = run(a.exe, "run", f, "--set", "run.duration=60s", "--set", "analysis.transient=0s",
+    prefix = os.path.join(a.work, "fig1_short")
+    rc, out, err = run(a.exe, "run", f, "--set", f"run.duration={a.duration}", "--set", "analysis.transient=0s",
                        "--set", "run.snapshot_interval=0s", "--set", "run.checkpoint_interval=0s",
                        "--output", prefix, "--no-plot", "--quiet", "--threads", "1", timeout=280)
-    check(rc == 0, f"fig1.ini 60 s run (exit {rc}) {err.strip()[:300]}")
+    check(rc == 0, f"fig1.ini {a.duration} run (exit {rc}) {err.strip()[:300]}")
     if rc != 0:
         return
     with h5py.File(prefix + ".h5", "r") as h:
@@ -101,6 +102,7 @@ def main():
     ap.add_argument("--exe", required=True)
     ap.add_argument("--src", required=True)
     ap.add_argument("--work", required=True)
+    ap.add_argument("--duration", default="60s", help="upright: physical time (shorter under Asan)")
     ap.add_argument("case", choices=["info", "upright"])
     a = ap.parse_args()
     fresh(a.work)
