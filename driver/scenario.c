@@ -23,7 +23,10 @@ static const char *const body_keys[] = {"force_density"};
 static const char *const run_keys[] = {"duration", "output_interval", "snapshot_interval",
                                        "checkpoint_interval", "threads", "output"};
 static const char *const analysis_keys[] = {"transient", "velocity_scale"};
-static const char *const numerics_keys[] = {"ib_kernel", "chemistry_every"};
+static const char *const numerics_keys[] = {"ib_kernel", "chemistry_every",
+                                            "stokes_scale",
+                                            "ib_every",
+};
 
 #define KEYS(a) a, (int)(sizeof a / sizeof a[0])
 static const struct {
@@ -510,6 +513,18 @@ static cp_status build_fluid(builder *b)
         return entry_fail(b, entry(b, sec, "g"), CP_ERR_PARAM,
                           "g is the magnitude (gravity points to -z); must be >= 0");
 
+    /* [numerics] stokes_scale s: nu -> nu/s (forces -> force/s in sim.c), so
+     * the step is s times longer at the same tau; read here because dt and
+     * every limit checked below depend on it */
+    {
+        int nsec = only_section(b->ini, "numerics");
+        CP_TRY(get_q(b, nsec, "stokes_scale", CP_Q_NUMBER, 0, 1.0, &s->stokes_scale));
+        cp_ini_entry *es = entry(b, nsec, "stokes_scale");
+        if (!(s->stokes_scale >= 1 && s->stokes_scale <= 1e6))
+            return entry_fail(b, es, CP_ERR_PARAM,
+                              "must lie in [1, 1e6] (1 = no scaling; s > 1 divides nu and every "
+                              "force by s and multiplies dt by s)");
+    }
     cp_ini_entry *edt = entry(b, sec, "dt"), *etau = entry(b, sec, "tau");
     const double dx2 = s->dx * s->dx;
     if (edt && etau)
@@ -540,6 +555,10 @@ static cp_status build_fluid(builder *b)
                               "give dt instead and raise nu or dt", s->tau);
         s->dt = (s->tau - 0.5) * dx2 / (3.0 * s->nu);
     }
+    /* Stokes-limit scaling: the model fluid has nu/s, the same tau, dt s times
+     * longer; s->nu stays the physical viscosity */
+    s->dt_unscaled = s->dt;
+    s->dt *= s->stokes_scale;
     static const char *const coll[] = {"bgk", "trt"};
     int c;
     CP_TRY(get_choice(b, sec, "collision", coll, 2, 0, &c));
@@ -548,7 +567,7 @@ static cp_status build_fluid(builder *b)
      * keep a margin and say what would pass */
     const double bgk_min = 0.51;
     if (s->collision == CP_COLLIDE_BGK && s->tau < bgk_min) {
-        double dt_min = (bgk_min - 0.5) * dx2 / (3.0 * s->nu);
+        double dt_min = (bgk_min - 0.5) * dx2 / (3.0 * s->nu); /* unscaled dt */
         return entry_fail(b, edt ? edt : etau, CP_ERR_UNSTABLE,
                           "tau = %.10g is below the BGK stability margin %.2f; raise nu or dt "
                           "(dt >= %.4g s passes) or use collision = trt", s->tau, bgk_min, dt_min);
@@ -593,8 +612,9 @@ static cp_status build_species(builder *b)
         if (fo > 1.0 / 6.0)
             return entry_fail(b, eD, CP_ERR_UNSTABLE,
                               "diffusion number D dt/dx^2 = %.4g exceeds 1/6 (explicit 3-D limit); "
-                              "lower dt to at most %.4g s or coarsen dx",
-                              fo, s->dx * s->dx / (6.0 * sp->D));
+                              "lower dt to at most %.4g s or coarsen dx%s",
+                              fo, s->dx * s->dx / (6.0 * sp->D) / s->stokes_scale,
+                              s->stokes_scale > 1 ? " (dt before [numerics] stokes_scale)" : "");
         CP_TRY(get_q(b, sec, "beta", CP_Q_INV_CONCENTRATION, 1, 0, &sp->beta));
         CP_TRY(get_q(b, sec, "C0", CP_Q_CONCENTRATION, 1, 0, &sp->C0));
         if (sp->C0 < 0) return entry_fail(b, entry(b, sec, "C0"), CP_ERR_PARAM, "must be >= 0");
@@ -989,6 +1009,22 @@ static cp_status build_run(builder *b)
     CP_TRY(get_choice(b, sec, "ib_kernel", ker, 3, 0, &k));
     s->ib_kernel = (cp_ib_kernel)k;
     CP_TRY(get_int(b, sec, "chemistry_every", 1, 1000000, 1, &s->chemistry_every));
+    CP_TRY(get_int(b, sec, "ib_every", 1, 1000000, 1, &s->ib_every));
+    /* the scaled flow must stay Stokes-like: Re = s U H / nu <= CP_STOKES_RE_MAX */
+    if (s->stokes_scale > 1) {
+        cp_ini_entry *es = entry(b, sec, "stokes_scale");
+        if (!(s->velocity_scale > 0))
+            return entry_fail(b, es, CP_ERR_PARAM,
+                              "needs [analysis] velocity_scale (the expected mean flow speed) to "
+                              "check that Re = s U H / nu stays <= %g", CP_STOKES_RE_MAX);
+        double re = s->stokes_scale * s->velocity_scale * s->size[2] / s->nu;
+        if (re > CP_STOKES_RE_MAX)
+            return entry_fail(b, es, CP_ERR_UNSTABLE,
+                              "Re = s U H / nu = %.4g exceeds %g (U = velocity_scale %g m/s, H = "
+                              "%g m): the scaled flow is no longer Stokes-like; stokes_scale <= "
+                              "%.4g passes", re, CP_STOKES_RE_MAX, s->velocity_scale, s->size[2],
+                              CP_STOKES_RE_MAX * s->nu / (s->velocity_scale * s->size[2]));
+    }
 
     sec = only_section(b->ini, "body_force");
     e = entry(b, sec, "force_density");

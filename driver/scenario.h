@@ -70,7 +70,14 @@
  *              Pe (no default: those numbers are omitted without it)
  * [numerics]
  *   ib_kernel  peskin4 | roma3 | linear2 (IB delta kernel)      peskin4
- *   chemistry_every  IB, chemistry and buoyancy every k steps   1
+ *   chemistry_every  chemistry (enzymes, FTCS) every k steps    1
+ *   ib_every   IB forces, bead update (and with them the force field,
+ *              buoyancy included) every k steps                1
+ *   stokes_scale  Stokes-limit time scaling s >= 1: nu -> nu/s and every
+ *              force (buoyancy, body force, bending, a given k_s) -> force/s,
+ *              so dt -> s dt at the same tau; D and rates keep their physical
+ *              values. Needs [analysis] velocity_scale; refused when
+ *              Re = s U H / nu > CP_STOKES_RE_MAX                  1
  *
  * Errors name "file:line:", the key, and the nearest valid key or the limit.
  */
@@ -86,6 +93,16 @@
 #include "scenario_ini.h"
 
 #define CP_NAME_MAX 48
+
+/* Largest Reynolds number s U H / nu that [numerics] stokes_scale accepts
+ * (U = the mean flow speed: [analysis] velocity_scale at setup, the measured
+ * mean |u| at run time). The inertial terms are O(Re) relative to the viscous
+ * ones; tests/limits/test_stokes_scale measures a flow-field error of
+ * 0.04 (s - 1) Re_1 with Re_1 from the largest speed, which is ~7 times the
+ * mean in the fig1 scene: at Re = 0.1 (mean) the flow differs by ~3 % from
+ * the unscaled one, the order of the 2 % target of issue 8 (perf/RESULTS.md
+ * has what that does to the observables). */
+#define CP_STOKES_RE_MAX 0.1
 
 typedef enum { CP_INITIAL_UNIFORM = 0, CP_INITIAL_GAUSSIAN = 1 } cp_initial;
 
@@ -129,7 +146,9 @@ typedef struct {
     int periodic[3];
     /* [fluid] */
     double nu, rho0, g;  /* m^2/s, kg/m^3, m/s^2     */
-    double dt;           /* s (given or from tau)    */
+    double dt;           /* s: the step of the run (stokes_scale x dt_unscaled) */
+    double dt_unscaled;  /* s (given or from tau)    */
+    double stokes_scale; /* [numerics] s >= 1; nu stays physical, the model has nu/s */
     double tau;          /* lattice relaxation time  */
     cp_collision collision;
     double magic;
@@ -152,6 +171,7 @@ typedef struct {
     /* [numerics] */
     cp_ib_kernel ib_kernel;   /* kernels/ib.h: peskin4, roma3, linear2 */
     int chemistry_every;
+    int ib_every;
     /* units */
     cp_lattice_units lu;
     char source[256];      /* file the scenario came from */

@@ -64,9 +64,18 @@ cp_status cp_scenario_derive(const cp_scenario *s, cp_derived_list *list, cp_msg
     ADD("cells", (double)s->n[0] * s->n[1] * s->n[2], "1", "fluid cells nx*ny*nz");
     ADD("steps", (double)s->steps, "1", "time steps: round(duration / dt)");
     ADD("output_every", (double)s->output_every, "1", "steps between outputs");
-    ADD("tau", s->tau, "1", "relaxation time 1/2 + 3 nu dt/dx^2");
+    const double sc = s->stokes_scale >= 1 ? s->stokes_scale : 1.0;
+    const double nu_m = s->nu / sc; /* the model fluid's viscosity */
+    ADD("stokes_scale", sc, "1", "Stokes-limit scaling s: nu/s and forces/s, dt = s dt_unscaled");
+    if (sc > 1) {
+        ADD("dt_unscaled", s->dt_unscaled, "s", "time step before stokes_scale");
+        ADD("nu_model", nu_m, "m^2/s", "viscosity of the scaled model fluid nu / s");
+    }
+    ADD("t_momentum", H * H / nu_m, "s", "momentum diffusion time H^2 s / nu (flow response time)");
+    ADD("tau", s->tau, "1", "relaxation time 1/2 + 3 (nu/s) dt/dx^2");
     ADD("nu_lattice", (s->tau - 0.5) / 3.0, "1", "kinematic viscosity in lattice units (tau - 1/2)/3");
-    ADD("g_lattice", cp_units_to_lattice(u, CP_Q_ACCELERATION, s->g), "1", "gravity g dt^2/dx");
+    ADD("g_lattice", cp_units_to_lattice(u, CP_Q_ACCELERATION, s->g / sc), "1",
+        "gravity (g/s) dt^2/dx (buoyancy scaled by 1/s)");
     ADD("species", s->n_species, "1", "number of species fields (0: no chemistry)");
     ADD("enzymes", s->n_enzymes, "1", "number of enzymes");
     ADD("posts", s->n_posts, "1", "number of posts (0: no IB)");
@@ -80,7 +89,12 @@ cp_status cp_scenario_derive(const cp_scenario *s, cp_derived_list *list, cp_msg
         double ul = cp_units_to_lattice(u, CP_Q_VELOCITY, U);
         ADD("u_lattice", ul, "1", "velocity_scale in lattice units U dt/dx");
         ADD("Ma", ul * sqrt(3.0), "1", "Mach number U / c_s, c_s = dx/dt/sqrt(3)");
-        ADD("Re", U * H / s->nu, "1", "Reynolds number U H / nu (H = chamber height)");
+        ADD("Re", U * H / nu_m, "1",
+            "Reynolds number s U H / nu (H = chamber height; the scaled flow's)");
+        if (sc > 1) {
+            ADD("Re_unscaled", U * H / s->nu, "1", "Reynolds number U H / nu of the physical flow");
+            ADD("Re_max_stokes", CP_STOKES_RE_MAX, "1", "largest Re stokes_scale accepts");
+        }
         if (ul * sqrt(3.0) > 0.1) WARN("Ma = %.3g exceeds 0.1: compressibility errors grow as Ma^2", ul * sqrt(3.0));
     }
 
@@ -92,10 +106,10 @@ cp_status cp_scenario_derive(const cp_scenario *s, cp_derived_list *list, cp_msg
         ADD(nm(b, sizeof b, "dt_max_diffusion", sp->name), s->dx * s->dx / (6 * sp->D), "s",
             "largest dt with D dt/dx^2 <= 1/6");
         ADD(nm(b, sizeof b, "Sc", sp->name), s->nu / sp->D, "1", "Schmidt number nu / D");
-        ADD(nm(b, sizeof b, "Gr", sp->name), s->g * fabs(sp->beta) * sp->C0 * H * H * H / (s->nu * s->nu),
-            "1", "Grashof number g |beta| dC H^3 / nu^2 with dC = C0, H = chamber height");
+        ADD(nm(b, sizeof b, "Gr", sp->name), (s->g / sc) * fabs(sp->beta) * sp->C0 * H * H * H / (nu_m * nu_m),
+            "1", "Grashof number s g |beta| dC H^3 / nu^2 with dC = C0, H = chamber height");
         ADD(nm(b, sizeof b, "buoyancy_lattice", sp->name),
-            cp_units_to_lattice(u, CP_Q_FORCE_DENSITY, s->g * s->rho0 * fabs(sp->beta) * sp->C0), "1",
+            cp_units_to_lattice(u, CP_Q_FORCE_DENSITY, s->g / sc * s->rho0 * fabs(sp->beta) * sp->C0), "1",
             "g rho0 |beta| C0 in lattice force density (upper bound of F_b)");
         if (U > 0) {
             ADD(nm(b, sizeof b, "Pe", sp->name), U * H / sp->D, "1", "Peclet number U H / D");
@@ -162,6 +176,16 @@ void cp_scenario_print(const cp_scenario *s, const cp_derived_list *list, FILE *
             "tau = %.6g, %s\n", s->source, s->n[0], s->n[1], s->n[2], s->size[0] * 1e3,
             s->size[1] * 1e3, s->size[2] * 1e3, s->dx * 1e6, s->dt, s->tau,
             s->collision == CP_COLLIDE_TRT ? "TRT" : "BGK");
+    {
+        double re = list ? cp_derived_get(list, "Re") : NAN;
+        fprintf(out, "  stokes_scale s = %g (dt = %g s x %g)", s->stokes_scale, s->dt_unscaled,
+                s->stokes_scale);
+        if (isfinite(re))
+            fprintf(out, ", Re = %.4g (limit for s > 1: %g)", re, CP_STOKES_RE_MAX);
+        else
+            fprintf(out, ", Re not known (no [analysis] velocity_scale)");
+        fprintf(out, "; chemistry every %d, IB every %d steps\n", s->chemistry_every, s->ib_every);
+    }
     if (s->n_posts)
         fprintf(out, "  %d post%s", s->n_posts, s->n_posts == 1 ? "" : "s");
     else

@@ -40,7 +40,11 @@ cp_status cp_sim_params_make(const cp_scenario *s, cp_sim_params *p, cp_msg *msg
     cp_coupled_params_default(&p->cp);
     p->cp.k_chem = s->chemistry_every > 0 ? s->chemistry_every : 1;
     p->cp.timing = 1; /* per-phase wall time, printed at the end (6 clock reads a step) */
-    p->cp.k_ib = 1;
+    p->cp.k_ib = s->ib_every > 0 ? s->ib_every : 1;
+    /* Stokes-limit scaling: every physical force is divided by s (the model
+     * fluid has nu/s, dt is already s times longer, so lattice forces come
+     * out s times larger and u = F/nu keeps its physical value) */
+    const double fs = 1.0 / (s->stokes_scale >= 1 ? s->stokes_scale : 1.0);
 
     /* lattice */
     cp_lbm_params *lp = &p->lp;
@@ -50,7 +54,7 @@ cp_status cp_sim_params_make(const cp_scenario *s, cp_sim_params *p, cp_msg *msg
     lp->nz = s->n[2];
     for (int a = 0; a < 3; a++) {
         lp->periodic[a] = s->periodic[a];
-        lp->body_force[a] = cp_units_to_lattice(u, CP_Q_FORCE_DENSITY, s->force_density[a]);
+        lp->body_force[a] = cp_units_to_lattice(u, CP_Q_FORCE_DENSITY, fs * s->force_density[a]);
         p->u_init[a] = -0.5 * lp->body_force[a]; /* rho = 1 */
     }
     lp->tau = s->tau;
@@ -81,8 +85,8 @@ cp_status cp_sim_params_make(const cp_scenario *s, cp_sim_params *p, cp_msg *msg
         o->nbeads = q->beads;
         o->l0 = q->bond / dx;
         o->a = q->radius / dx;
-        o->kappa_b = cp_units_to_lattice(u, CP_Q_BENDING, q->kappa_b);
-        o->k_s = q->k_s > 0 ? cp_units_to_lattice(u, CP_Q_STIFFNESS, q->k_s) : 0.0;
+        o->kappa_b = cp_units_to_lattice(u, CP_Q_BENDING, fs * q->kappa_b);
+        o->k_s = q->k_s > 0 ? cp_units_to_lattice(u, CP_Q_STIFFNESS, fs * q->k_s) : 0.0;
         o->coating = q->enzyme >= 0 ? coating_of(s->enzymes[q->enzyme].name, q->enzyme)
                                     : CP_COAT_NONE;
         nbeads += q->beads;
@@ -106,7 +110,7 @@ cp_status cp_sim_params_make(const cp_scenario *s, cp_sim_params *p, cp_msg *msg
     for (int a = 0; a < 3; a++) ap->periodic[a] = s->periodic[a];
     ap->dt = p->cp.k_chem;
     ap->nspecies = s->n_species;
-    const double g_lat = cp_units_to_lattice(u, CP_Q_ACCELERATION, s->g);
+    const double g_lat = cp_units_to_lattice(u, CP_Q_ACCELERATION, fs * s->g); /* buoyancy / s */
     for (int j = 0; j < s->n_species; j++) {
         const cp_species *sp = &s->species[j];
         cp_ard_species *o = &ap->sp[j];
@@ -251,6 +255,36 @@ cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out, 
     }
 #undef NOTE
     return first;
+}
+
+cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg)
+{
+    const cp_scenario *s = sim->sc;
+    if (!(s->stokes_scale > 1)) return CP_OK;
+    const cp_lbm *l = sim->lbm;
+    double sum = 0, vmax = -1;
+    size_t cmax = 0;
+    for (size_t c = 0; c < l->ncells; c++) {
+        double ux = l->ux[c], uy = l->uy[c], uz = l->uz[c];
+        double v = sqrt(ux * ux + uy * uy + uz * uz);
+        sum += v;
+        if (v > vmax) {
+            vmax = v;
+            cmax = c;
+        }
+    }
+    const double mean = sum / (double)l->ncells, nu_l = (s->tau - 0.5) / 3.0;
+    const double re = mean * s->n[2] / nu_l;
+    if (!(re > CP_STOKES_RE_MAX)) return CP_OK;
+    const double conv = s->dx / s->dt;
+    const int x = (int)(cmax % (size_t)s->n[0]), y = (int)(cmax / (size_t)s->n[0] % (size_t)s->n[1]),
+              z = (int)(cmax / ((size_t)s->n[0] * s->n[1]));
+    return cp_fail(msg, CP_ERR_UNSTABLE,
+                   "the scaled flow's Re = s <|u|> H / nu = %.4g exceeds %g "
+                   "(mean |u| = %.4g m/s; fastest cell (%d, %d, %d) at %.4g m/s): [numerics] "
+                   "stokes_scale = %g is too large for this flow, at most %.3g would pass",
+                   re, CP_STOKES_RE_MAX, mean * conv, x, y, z,
+                   vmax * conv, s->stokes_scale, s->stokes_scale * CP_STOKES_RE_MAX / re);
 }
 
 void cp_sim_destroy(cp_sim *sim)

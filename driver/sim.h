@@ -9,13 +9,23 @@
  *             k_s (N/m, 0 = the module's default) in lattice units; coating
  *             CP_COAT_CAT for an enzyme named CAT/catalase, CP_COAT_UR for
  *             UR/urease, else CP_COAT_USER + enzyme index; eta = (tau-1/2)/3;
- *             bead dt = k_ib (1);
+ *             bead dt = k_ib;
  *   species   D dt/dx^2; g_beta = (g dt^2/dx) beta (1 mol/m^3) (rho0 = 1);
  *             concentrations in mol/m^3 = mM, the lattice unit; gaussian
  *             initial field with centre/dx and width/dx; a source field for
  *             every species an enzyme consumes or produces;
  *   enzymes   rate per bead per step r_m dt / (dx^3 1 mol/m^3), K_M in mM;
- *   numerics  IB kernel; chemistry_every -> k_chem; k_ib = 1.
+ *   numerics  IB kernel; chemistry_every -> k_chem; ib_every -> k_ib;
+ *             stokes_scale s: the scenario's dt is already s dt_unscaled,
+ *             and every physical force is divided by s here: body force,
+ *             buoyancy (g/s), kappa_b and a given k_s. The posts module's
+ *             own constraint springs (default k_s, anchor, Morse: lattice
+ *             units) are not scaled: under the s times larger lattice forces
+ *             their strain grows by s (scaling them would multiply every
+ *             spring's explicit-update eigenvalue by s, and the default
+ *             stretching spring passes only with margin 2). D and the enzyme
+ *             rates keep their physical values, so D dt/dx^2 and r_m dt grow
+ *             by s and the setup checks see the scaled step.
  */
 #ifndef CP_SIM_H
 #define CP_SIM_H
@@ -61,6 +71,13 @@ void cp_sim_params_free(cp_sim_params *p);
  * in msg), having still printed every check. */
 cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out,
                        cp_msg *msg);
+
+/* Run-time check of [numerics] stokes_scale s > 1 (nothing to check at s = 1):
+ * the model flow's Reynolds number Re = <|u|> H / nu_model (mean speed over
+ * the cells, H = chamber height, the definition of the setup check with
+ * velocity_scale) must stay <= CP_STOKES_RE_MAX. Error CP_ERR_UNSTABLE names
+ * the step, time, the fastest cell and the largest s that would pass. */
+cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg);
 
 /* Bytes the run allocates (lattice, species, posts, IB estimate). */
 double cp_sim_bytes(const cp_sim_params *p);
