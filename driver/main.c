@@ -683,6 +683,7 @@ static int cmd_run(int argc, char **argv)
     double t_prog = t_loop;
     int progress_shown = 0;
     const double cells = (double)nc;
+    int pe_warned = 0;
     while (cpl->step < steps) {
         long n = cpl->step;
         long next = n + CHECK_EVERY - n % CHECK_EVERY;
@@ -705,6 +706,19 @@ static int cmd_run(int argc, char **argv)
                         ckpath);
             cp_output_close(&r.out, NULL);
             return EXIT_UNSTABLE;
+        }
+        if (!pe_warned) { /* FTCS positivity limit, once per run: a warning, it stays stable */
+            size_t pc;
+            double pe = cp_sim_peclet(&r.sim, &pc);
+            if (pe > 2) {
+                fprintf(stderr, "chemopost: warning: step %ld (t = %.6g s): cell Peclet number "
+                        "|u_k| dx / D = %.3g exceeds 2 at cell (%d, %d, %d): the FTCS central "
+                        "advection is no longer positive there (wiggles; negative values are "
+                        "clipped)\n", n, n * sc->dt, pe, (int)(pc % (size_t)sc->n[0]),
+                        (int)(pc / (size_t)sc->n[0] % (size_t)sc->n[1]),
+                        (int)(pc / ((size_t)sc->n[0] * sc->n[1])));
+                pe_warned = 1;
+            }
         }
         if (n % out_every == 0 && (st = write_row(&r, &m)) != CP_OK) return io_fail(&r, &m);
         if (snap_every && n % snap_every == 0 && (st = write_snapshot(&r, &m)) != CP_OK)

@@ -1002,6 +1002,18 @@ static cp_status build_run(builder *b)
     CP_TRY(get_q(b, sec, "velocity_scale", CP_Q_VELOCITY, 0, 0.0, &s->velocity_scale));
     if (s->velocity_scale < 0)
         return entry_fail(b, entry(b, sec, "velocity_scale"), CP_ERR_PARAM, "must be > 0");
+    /* FTCS central advection keeps every neighbour weight >= 0 (positivity,
+     * no wiggles) only for the cell Peclet number U dx / D <= 2 */
+    for (int j = 0; j < s->n_species && s->velocity_scale > 0; j++) {
+        double pe = s->velocity_scale * s->dx / s->species[j].D;
+        if (pe > 2)
+            return entry_fail(b, entry(b, sec, "velocity_scale"), CP_ERR_UNSTABLE,
+                              "cell Peclet number U dx / D = %.4g of species %s exceeds 2 (central "
+                              "advection of the FTCS update loses positivity); refine dx to at most "
+                              "%.4g m or raise D to at least %.4g m^2/s", pe, s->species[j].name,
+                              2 * s->species[j].D / s->velocity_scale,
+                              s->velocity_scale * s->dx / 2);
+    }
 
     sec = only_section(b->ini, "numerics");
     static const char *const ker[] = {"peskin4", "roma3", "linear2"}; /* cp_ib_kernel order */

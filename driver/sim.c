@@ -287,6 +287,26 @@ cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg)
                    vmax * conv, s->stokes_scale, s->stokes_scale * CP_STOKES_RE_MAX / re);
 }
 
+double cp_sim_peclet(const cp_sim *sim, size_t *cell)
+{
+    const cp_ard *a = sim->ard;
+    *cell = 0;
+    if (!a || a->nspecies < 1) return 0;
+    double dmin = a->D[0];
+    for (int j = 1; j < a->nspecies; j++)
+        if (a->D[j] < dmin) dmin = a->D[j];
+    const cp_lbm *l = sim->lbm;
+    double umax = 0;
+    for (size_t c = 0; c < l->ncells; c++) {
+        double v = fmax(fabs((double)l->ux[c]), fmax(fabs((double)l->uy[c]), fabs((double)l->uz[c])));
+        if (v > umax) {
+            umax = v;
+            *cell = c;
+        }
+    }
+    return dmin > 0 ? umax / dmin : INFINITY;
+}
+
 void cp_sim_destroy(cp_sim *sim)
 {
     cp_coupled_destroy(&sim->cpl);

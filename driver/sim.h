@@ -79,6 +79,11 @@ cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out,
  * the step, time, the fastest cell and the largest s that would pass. */
 cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg);
 
+/* Largest cell Peclet number max_k |u_k| dx / D over cells, axes and species
+ * (0 without species); *cell gets the cell index. Above 2 the FTCS update's
+ * central advection is no longer positive (it stays stable: the run warns). */
+double cp_sim_peclet(const cp_sim *sim, size_t *cell);
+
 /* Bytes the run allocates (lattice, species, posts, IB estimate). */
 double cp_sim_bytes(const cp_sim_params *p);
 
