@@ -16,3 +16,6 @@ if(TARGET chemopost AND CP_PYTHON)
   set_tests_properties(limits_tau limits_mach limits_diffusion limits_peclet limits_springs
                        limits_stokes PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
+# serial: the 2-core machine is shared, and two threads stall under load (the
+# result does not depend on the thread count: tests/step test_step_threads)
+set_tests_properties(test_stokes_scale PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
