@@ -130,7 +130,7 @@ def run_info(exe, scenario, sets):
         fail = [ln.strip() for ln in p.stdout.splitlines() if " FAIL " in ln]
         if fail:
             msg = fail[0]
-    return p.returncode, msg.replace("chemopost: ", "")
+    return p.returncode, " ".join(msg.replace("chemopost: ", "").split())
 
 
 def read_run(path, post):
@@ -371,7 +371,9 @@ def main():
             wall = time.monotonic() - t0
             note = ""
             if p.returncode == 3:
-                note = "run time: " + (p.stderr.strip().splitlines() or [""])[0].replace("chemopost: ", "")
+                lines = p.stderr.strip().splitlines() or [""]
+                bad = [x for x in lines if "became unstable" in x] or lines[-1:]
+                note = "run time: " + bad[0].replace("chemopost: ", "")
             elif p.returncode != 0:
                 note = f"exit {p.returncode}: " + p.stderr.strip()[-300:]
             r.update(wall=wall, rc=p.returncode, note=note, load=[l0, loadavg()])
