@@ -179,37 +179,52 @@ def pareto(points):
     return sorted(idx, key=lambda i: points[i][0])
 
 
-def plot(results, png, title):
+def plot(results, png, title, notes):
+    import textwrap
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
     ran = [r for r in results if r["status"] == "ok" and not r["exact"]]
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.8))
     marker = {"double": "o", "float": "s"}
-    for ax, key, name in ((axes[0], "tip", "tip-trajectory error (RMS / L)"),
+    smax = max([r["s"] for r in ran] + [2])
+    for ax, key, name in ((axes[0], "tip", "tip-trajectory error (RMS distance / L)"),
                           (axes[1], "freq", "frequency error |f - f_exact| / f_exact")):
         pts = [(max(r["err"][key], 1e-7), r["speedup"]) for r in ran]
-        for r, (e, s) in zip(ran, pts):
-            ax.scatter([e], [s], marker=marker.get(r["prec"], "^"),
-                       c=[math.log2(r["s"])], cmap="viridis", vmin=0, vmax=4,
-                       edgecolors="k", s=45, zorder=3)
-            ax.annotate(r["label"].replace("double ", "d ").replace("float ", "f "), (e, s),
-                        fontsize=6.5, xytext=(3, 3), textcoords="offset points")
         front = pareto(pts)
+        for i, (r, (e, s)) in enumerate(zip(ran, pts)):
+            sc = ax.scatter([e], [s], marker=marker.get(r["prec"], "^"), c=[math.log2(r["s"])],
+                            cmap="viridis", vmin=0, vmax=math.log2(smax),
+                            edgecolors="crimson" if i in front else "k",
+                            linewidths=1.8 if i in front else 0.6, s=60, zorder=3)
+            ax.annotate(r["label"].replace("double ", "d ").replace("float ", "f ").replace(" ib=1", ""),
+                        (e, s), fontsize=7, xytext=(4, -3), textcoords="offset points")
         if front:
             ax.step([pts[i][0] for i in front], [pts[i][1] for i in front], where="post",
-                    color="crimson", lw=1.5, zorder=2, label="Pareto front")
+                    color="crimson", lw=1.3, zorder=2)
         if key == "freq":
-            ax.axvline(0.02, color="gray", ls="--", lw=1, label="2 % target")
+            ax.axvline(0.02, color="gray", ls="--", lw=1)
+            lo = min([e for e, _ in pts] + [0.02])
+            ax.set_xlim(lo / 2, max([e for e, _ in pts] + [0.02]) * 2)
         ax.axhline(1, color="gray", lw=0.8)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(name)
-        ax.set_ylabel("speed-up against the exact path (wall time ratio)")
+        ax.set_ylabel("speed-up: exact path's wall time / this path's")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8, loc="lower right")
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
+        handles = [Line2D([], [], marker="o", ls="", mfc="w", mec="k", label="double"),
+                   Line2D([], [], marker="s", ls="", mfc="w", mec="k", label="float"),
+                   Line2D([], [], color="crimson", lw=1.3, label="Pareto front (red edge)")]
+        if key == "freq":
+            handles.append(Line2D([], [], color="gray", ls="--", label="2 % target"))
+        ax.legend(handles=handles, fontsize=8, loc="lower right")
+    fig.subplots_adjust(left=0.06, right=0.88, top=0.88, bottom=0.2, wspace=0.22)
+    cb = fig.colorbar(sc, cax=fig.add_axes([0.9, 0.2, 0.015, 0.68]))
+    cb.set_label("log2 stokes_scale s")
+    fig.suptitle("\n".join(textwrap.wrap(title, 150)), fontsize=9)
+    if notes:
+        fig.text(0.01, 0.01, "\n".join(textwrap.wrap(notes, 190)), fontsize=7, va="bottom")
     fig.savefig(png, dpi=130)
     plt.close(fig)
 
@@ -273,6 +288,8 @@ def main():
                     help="RESULTS.md to update ('' = do not write)")
     ap.add_argument("--tag", default="", help="RESULTS.md section tag (default: the duration); "
                     "a later run with the same tag replaces the section")
+    ap.add_argument("--skip-exact", action="store_true", help="do not run the exact path (wall "
+                    "times only, no errors: e.g. the fastest paths over 4 h)")
     ap.add_argument("--rerun", action="store_true", help="do not reuse earlier results")
     ap.add_argument("--plan", action="store_true", help="print the combinations and the setup "
                     "verdicts, run nothing")
@@ -333,6 +350,10 @@ def main():
             r.update(status="skipped", note=f"no {c.prec} build at {exe}")
             results.append(r)
             continue
+        if c.exact() and a.skip_exact:
+            r.update(status="not run", note="--skip-exact: no errors computed in this table")
+            results.append(r)
+            continue
         rc, msg = run_info(exe, a.scenario, common + c.sets())
         if rc != 0:
             if c.kernel != "populations" and ("lbm_kernel" in msg):
@@ -386,44 +407,61 @@ def main():
         r["h5"] = out + ".h5"
 
     ref = next(r for r in results if r["exact"])
-    if ref["status"] != "ok":
+    if ref["status"] != "ok" and not a.skip_exact:
         print("frontier: the exact path did not complete: " + ref.get("note", ref["status"]))
         return 1
-    import h5py
-    with h5py.File(ref["h5"], "r") as f:
-        tr = float(f["parameters"].attrs.get("transient", transient or 0.0))
-    L = None
-    rd_ref = read_run(ref["h5"], a.post)
-    rd_ref_z0 = rd_ref["z"][0]
-    L = rd_ref_z0  # the tip starts at the post length (vertical post, anchor on the floor)
+    tr = transient if transient is not None else 0.0
+    rd_ref = None
+    if ref["status"] == "ok":
+        import h5py
+        with h5py.File(ref["h5"], "r") as f:
+            tr = float(f["parameters"].attrs.get("transient", tr))
+        rd_ref = read_run(ref["h5"], a.post)
+        L = rd_ref["z"][0]  # the tip starts at the post length (vertical post, anchor on the floor)
     for r in results:
         if r["status"] != "ok":
             continue
         d = read_run(r["h5"], a.post)
         r["f_mHz"] = d["f_mHz"]
         r["class"] = d["label"]
-        r["err"] = errors(d, rd_ref, tr, L)
-        r["speedup"] = ref["wall"] / r["wall"]
-    ref["note"] = (ref.get("note", "") + f" class '{ref.get('class')}', spectral resolution "
-                   f"{rd_ref['res_mHz']:.3g} mHz").strip()
+        if rd_ref is not None:
+            r["err"] = errors(d, rd_ref, tr, L)
+            r["speedup"] = ref["wall"] / r["wall"]
+        r["note"] = (r.get("note", "") + f" class '{d['label']}'").strip()
+    if rd_ref is not None:
+        ref["note"] = (ref.get("note", "") + f", spectral resolution {rd_ref['res_mHz']:.3g} mHz").strip()
+    else:
+        a.png = ""
+        import h5py
+        for r in results:
+            if r["status"] == "ok":
+                with h5py.File(r["h5"], "r") as f:
+                    tr = float(f["parameters"].attrs.get("transient", tr))
+                break
 
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     cmdline = "perf/frontier " + " ".join(shlex.quote(x) for x in argv)
-    title = (f"fig1 scene, {a.duration / 3600:g} h physical, {a.threads} thread(s); exact path "
-             f"{ref['wall']:.0f} s wall; {when}; {cmdline}")
+    title = (f"perf/frontier: fig1 scene (driver/scenarios/default.ini), {a.duration / 60:g} min "
+             f"physical, {a.threads} thread(s) per run on a shared 2-core machine, {when}; exact "
+             f"path (double, s = 1, k = 1) {ref.get('wall', float('nan')):.0f} s wall")
+    notes = "Not on the chart: " + "; ".join(
+        f"{r['label']}: {r['status']}" + (f" ({r['note'][:90]})" if r.get("note") else "")
+        for r in results if r["status"] not in ("ok",)) if any(
+        r["status"] != "ok" for r in results) else ""
     json.dump({"command": cmdline, "date": when, "machine": machine(), "duration": a.duration,
                "transient": tr, "results": results}, open(os.path.join(a.work, "frontier.json"), "w"),
               indent=1)
     if a.png:
-        plot(results, a.png, title)
+        plot(results, a.png, title, notes)
         print(f"frontier: wrote {a.png}")
     print(table(results))
     if a.results:
         sec = [f"## Speed against accuracy, {a.duration / 3600:g} h (issue 8) — {when}", "",
                f"Command: `{cmdline}` (chart: `{os.path.relpath(a.png, SRC) if a.png else '-'}`). "
                f"Machine: {machine()}; {a.threads} OpenMP thread(s) per run, one run at a time; "
-               f"load average during the runs {min(x['load'][0] for x in results if x.get('load')):.1f}"
-               f"–{max(x['load'][1] for x in results if x.get('load')):.1f} (shared machine: "
+               f"load average during the runs {min(min(x['load']) for x in results if x.get('load')):.1f}"
+               f"–{max(max(x['load']) for x in results if x.get('load')):.1f} (1-min averages at the "
+               "start and end of each run; shared machine: "
                "wall times are single measurements under load). Errors against the exact path "
                "(double, s = 1, k = 1, ib = 1): freq = relative error of the passive post's "
                "dominant tip-height frequency (/analysis f_mHz), tip = RMS 3-D tip distance over "

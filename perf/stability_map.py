@@ -3,7 +3,11 @@
 what chemopost does there (issue 8): a sweep of tiny-box runs, each classified
 by chemopost's exit status:
 
-  stable    exit 0: the run completed
+  stable    exit 0: the run completed (LBM panels: and its steady duct speed is
+            within 5 % of the Stokes duct solution)
+  inaccurate  exit 0 but more than 5 % off that solution: a result chemopost
+            does not flag (the steady flow of a periodic duct has no inertia;
+            the deviation is the lattice's own error at high Ma and small tau)
   detected  exit 3: the run-time watchdog stopped it (non-finite value, |u|
             above the Mach bound 0.1, density out of [0.9, 1.1], ...)
   refused   exit 1: a setup check refused it before any step
@@ -34,6 +38,7 @@ SRC = os.path.dirname(HERE)
 DX, NU, RHO = 1e-4, 1e-6, 1000.0
 H = 6
 DUCT_COEF = 0.0737  # square duct: u_centre = 0.0737 F H^2 / nu
+ACC_TOL = 0.05      # a completed duct run farther than this from the Stokes duct speed: "inaccurate"
 
 
 def duct(tau, F, collision):
@@ -85,20 +90,39 @@ transient = 0 s
 """
 
 
-def classify(exe, work, name, text):
+def duct_theory(F, nu_l):
+    """steady square-duct (side H, walls half-way) speed at the cell centre next to the axis,
+    (y, z) = (1/2, 1/2) from it: the series solution of nu lap u = -F"""
+    a, y, z = float(H), 0.5, 0.5
+    s = 0.0
+    for n in range(1, 80, 2):
+        s += ((-1) ** ((n - 1) // 2) / n ** 3 * (1 - np.cosh(n * np.pi * z / a) / np.cosh(n * np.pi / 2))
+              * np.cos(n * np.pi * y / a))
+    return 16 * F * a * a / (nu_l * np.pi ** 3) * s
+
+
+def classify(exe, work, name, text, expect=None, dt=None):
     path = os.path.join(work, name + ".ini")
     with open(path, "w") as f:
         f.write(text)
     p = subprocess.run([exe, "run", path, "--output", os.path.join(work, name), "--no-plot",
                         "--quiet", "--threads", "1"], capture_output=True, text=True, timeout=300,
                        env=dict(os.environ, OMP_NUM_THREADS="1"))
+    kind = {0: "stable", 3: "detected", 1: "refused"}.get(p.returncode, f"exit {p.returncode}")
+    msg = (p.stderr.strip().splitlines() or [""])[-1][:200]
+    if kind == "stable" and expect is not None:
+        import h5py
+        with h5py.File(os.path.join(work, name + ".h5"), "r") as f:
+            u = float(f["timeseries/u_max"][-1]) * dt / DX
+        err = abs(u - expect) / expect
+        msg = f"u_max = {u:.4g}, Stokes duct theory {expect:.4g}, error {err:.3g}"
+        if err > ACC_TOL:
+            kind = "inaccurate"
     for ext in (".h5", ".xmf", ".ckpt"):
         try:
             os.remove(os.path.join(work, name + ext))
         except OSError:
             pass
-    kind = {0: "stable", 3: "detected", 1: "refused"}.get(p.returncode, f"exit {p.returncode}")
-    msg = (p.stderr.strip().splitlines() or [""])[-1][:200]
     return kind, msg
 
 
@@ -117,7 +141,9 @@ def main():
     for coll in ("bgk", "trt"):
         for tau in taus:
             for F in Fs:
-                k, m = classify(a.exe, a.work, f"{coll}_{tau:g}_{F:.3g}", duct(float(tau), float(F), coll))
+                nu_l = (tau - 0.5) / 3
+                k, m = classify(a.exe, a.work, f"{coll}_{tau:g}_{F:.3g}", duct(float(tau), float(F), coll),
+                                expect=duct_theory(F, nu_l), dt=(tau - 0.5) * DX * DX / (3 * NU))
                 res[coll].append((float(tau), float(F), k, m))
                 print(f"{coll} tau={tau:<7g} F={F:<9.3g} {k:9s} {m[:110]}", flush=True)
     dts = np.logspace(-3, 0.5, n)
@@ -132,8 +158,8 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    style = {"stable": ("o", "tab:green"), "detected": ("X", "tab:orange"),
-             "refused": ("s", "tab:red")}
+    style = {"stable": ("o", "tab:green"), "inaccurate": ("D", "tab:purple"),
+             "detected": ("X", "tab:orange"), "refused": ("s", "tab:red")}
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
     tline = np.linspace(0.5001, taus.max(), 300)
     for ax, coll, tmin in ((axes[0], "bgk", 0.51), (axes[1], "trt", 0.5005)):
@@ -169,12 +195,13 @@ def main():
     ax.set_title("FTCS: closed 6^3 box, Gaussian blob, 200 steps", fontsize=9)
     ax.legend(fontsize=7, loc="lower left")
     ax.grid(True, which="both", alpha=0.25)
-    fig.suptitle("chemopost stability map: stable (exit 0), detected by the watchdog (exit 3), "
-                 "refused at setup (exit 1)", fontsize=10)
+    fig.suptitle("chemopost stability map: stable (exit 0; LBM: steady speed within 5 % of the Stokes "
+                 "duct solution), inaccurate (exit 0 but > 5 % off: not detected), detected by the "
+                 "watchdog (exit 3), refused at setup (exit 1)", fontsize=9)
     fig.tight_layout()
     fig.savefig(a.out, dpi=120)
     print(f"stability_map: wrote {a.out}")
-    counts = {c: {k: sum(1 for r in res[c] if r[2] == k) for k in ("stable", "detected", "refused")}
+    counts = {c: {k: sum(1 for r in res[c] if r[2] == k) for k in style}
               for c in res}
     print(json.dumps(counts))
     return 0
