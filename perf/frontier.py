@@ -382,7 +382,8 @@ def main():
         r["command"] = " ".join(shlex.quote(x) for x in cmd)
         if key in known and os.path.exists(out + ".h5") and known[key].get("rc") in (0, 3):
             k = known[key]
-            r.update(wall=k["wall"], rc=k["rc"], note=k.get("note", ""), load=k.get("load"), reused=True)
+            r.update(wall=k["wall"], rc=k["rc"], note=k.get("note", ""), load=k.get("load"), reused=True,
+                     date=k.get("date", ""))
             print(f"  reuse {r['label']}: {r['wall']:.1f} s")
         else:
             env = dict(os.environ, OMP_NUM_THREADS=str(a.threads))
@@ -398,8 +399,9 @@ def main():
             elif p.returncode != 0:
                 note = f"exit {p.returncode}: " + p.stderr.strip()[-300:]
             r.update(wall=wall, rc=p.returncode, note=note, load=[l0, loadavg()])
+            r["date"] = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
             known[key] = {"wall": wall, "rc": p.returncode, "note": note, "load": r["load"],
-                          "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
+                          "date": r["date"]}
             with open(dbfile, "w") as f:
                 json.dump(known, f, indent=1)
             print(f"  ran {r['label']}: {wall:.1f} s wall, exit {p.returncode} {note[:120]}", flush=True)
@@ -458,6 +460,8 @@ def main():
     if a.results:
         sec = [f"## Speed against accuracy, {a.duration / 3600:g} h (issue 8) — {when}", "",
                f"Command: `{cmdline}` (chart: `{os.path.relpath(a.png, SRC) if a.png else '-'}`). "
+               f"Runs finished between {min(x['date'] for x in results if x.get('date'))} and "
+               f"{max(x['date'] for x in results if x.get('date'))}. "
                f"Machine: {machine()}; {a.threads} OpenMP thread(s) per run, one run at a time; "
                f"load average during the runs {min(min(x['load']) for x in results if x.get('load')):.1f}"
                f"–{max(max(x['load']) for x in results if x.get('load')):.1f} (1-min averages at the "

@@ -98,7 +98,7 @@ def duct_theory(F, nu_l):
     for n in range(1, 80, 2):
         s += ((-1) ** ((n - 1) // 2) / n ** 3 * (1 - np.cosh(n * np.pi * z / a) / np.cosh(n * np.pi / 2))
               * np.cos(n * np.pi * y / a))
-    return 16 * F * a * a / (nu_l * np.pi ** 3) * s
+    return 4 * F * a * a / (nu_l * np.pi ** 3) * s
 
 
 def classify(exe, work, name, text, expect=None, dt=None):
