@@ -18,7 +18,10 @@ Panels (lattice units, dx = 100 um, nu = 1e-6 m^2/s):
       max(2000, 2 H^2 / nu) steps (capped at 1e5), i.e. to near steady state.
       Drawn: the tau margins (BGK 0.51, TRT 0.5005) and the Mach bound of the
       steady duct flow, u_max = 0.0737 F H^2 / nu = 0.1 (square-duct centre
-      speed, H = 6), the watchdog's |u| limit.
+      speed, H = 6), the watchdog's |u| limit, and the steady cell Reynolds
+      number u dx / nu = 10 beyond which the duct speed is more than ~5 % below
+      the Stokes solution although every value stays finite and |u| < 0.1
+      (measured near tau = 1/2: 4 % at u/nu = 8.7, 26 % at 26; not detected).
   (dt, D): a closed 6^3 box with a Gaussian solute blob (no flow forcing, tau
       from dt), 200 steps; drawn: the FTCS diffusion limit D dt / dx^2 = 1/6.
 
@@ -38,6 +41,7 @@ SRC = os.path.dirname(HERE)
 DX, NU, RHO = 1e-4, 1e-6, 1000.0
 H = 6
 DUCT_COEF = 0.0737  # square duct: u_centre = 0.0737 F H^2 / nu
+CELL_RE = 10        # measured: the duct speed is ~5 % low at u dx / nu ~ 10 (4 % at 8.7, 26 % at 26)
 ACC_TOL = 0.05      # a completed duct run farther than this from the Stokes duct speed: "inaccurate"
 
 
@@ -132,13 +136,21 @@ def main():
     ap.add_argument("--out", default=os.path.join(HERE, "stability_map.png"))
     ap.add_argument("--work", default=os.path.join(SRC, "build/stability_map"))
     ap.add_argument("--quick", action="store_true", help="a coarser grid")
+    ap.add_argument("--replot", action="store_true", help="draw WORK/stability_map.json again, run nothing")
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     n = 5 if a.quick else 8
     taus = np.array([0.5003, 0.5008, 0.502, 0.505, 0.508, 0.515, 0.55, 0.7, 1.0, 1.6][: n + 2])
     Fs = np.logspace(-6, -1.5, n)
+    dts = np.logspace(-3, 0.5, n)
+    Ds = np.logspace(-9, -7, n)
     res = {"bgk": [], "trt": [], "ftcs": []}
-    for coll in ("bgk", "trt"):
+    if a.replot:
+        res = json.load(open(os.path.join(a.work, "stability_map.json")))
+        taus = np.array(sorted({r[0] for r in res["bgk"]}))
+        dts = np.array(sorted({r[0] for r in res["ftcs"]}))
+        Ds = np.array(sorted({r[1] for r in res["ftcs"]}))
+    for coll in (() if a.replot else ("bgk", "trt")):
         for tau in taus:
             for F in Fs:
                 nu_l = (tau - 0.5) / 3
@@ -146,14 +158,13 @@ def main():
                                 expect=duct_theory(F, nu_l), dt=(tau - 0.5) * DX * DX / (3 * NU))
                 res[coll].append((float(tau), float(F), k, m))
                 print(f"{coll} tau={tau:<7g} F={F:<9.3g} {k:9s} {m[:110]}", flush=True)
-    dts = np.logspace(-3, 0.5, n)
-    Ds = np.logspace(-9, -7, n)
-    for dt in dts:
+    for dt in (() if a.replot else dts):
         for D in Ds:
             k, m = classify(a.exe, a.work, f"ftcs_{dt:.3g}_{D:.3g}", blob(float(dt), float(D)))
             res["ftcs"].append((float(dt), float(D), k, m))
             print(f"ftcs dt={dt:<9.3g} D={D:<9.3g} {k:9s} {m[:110]}", flush=True)
-    json.dump(res, open(os.path.join(a.work, "stability_map.json"), "w"), indent=1)
+    if not a.replot:
+        json.dump(res, open(os.path.join(a.work, "stability_map.json"), "w"), indent=1)
 
     import matplotlib
     matplotlib.use("Agg")
@@ -172,6 +183,9 @@ def main():
             ax.scatter(*zip(*other), marker="*", c="k", s=50, label="other exit")
         ax.plot(tline - 0.5, 0.1 * ((tline - 0.5) / 3) / (DUCT_COEF * H * H), "k--", lw=1,
                 label="steady |u| = 0.1 (watchdog Mach bound)")
+        nl = (tline - 0.5) / 3
+        ax.plot(tline - 0.5, CELL_RE * nl * nl / (DUCT_COEF * H * H), color="tab:purple", ls="-.",
+                lw=1, label=f"steady cell Reynolds u dx / nu = {CELL_RE:g}")
         ax.axvline(tmin - 0.5, color="tab:red", ls=":", lw=1.2, label=f"tau margin {tmin}")
         ax.set_xscale("log")
         ax.set_yscale("log")
