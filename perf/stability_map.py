@@ -192,7 +192,8 @@ def main():
         ax.set_xlabel("tau - 1/2")
         ax.set_ylabel("body force F (lattice force density)")
         ax.set_title(f"LBM {coll.upper()}: duct 4 x {H} x {H}, to near steady state", fontsize=9)
-        ax.legend(fontsize=7, loc="upper left")
+        ax.set_ylim(1e-10, 0.3)
+        ax.legend(fontsize=6.5, loc="lower right", framealpha=0.8)
         ax.grid(True, which="both", alpha=0.25)
     ax = axes[2]
     for kind, (mk, col) in style.items():
