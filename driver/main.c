@@ -98,9 +98,8 @@ typedef struct {
     int threads, no_plot, quiet;
 } opts;
 
-static int parse_opts(int argc, char **argv, int allow_run, opts *o)
+static int parse_opts_into(int argc, char **argv, int allow_run, opts *o)
 {
-    memset(o, 0, sizeof *o);
     o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
     if (!o->sets) return EXIT_BAD_INPUT;
     for (int i = 0; i < argc; i++) {
@@ -154,6 +153,19 @@ static int parse_opts(int argc, char **argv, int allow_run, opts *o)
     return 0;
 }
 
+/* The options of info / run / rft; on an error (exit code returned) nothing
+ * is left allocated. */
+static int parse_opts(int argc, char **argv, int allow_run, opts *o)
+{
+    memset(o, 0, sizeof *o);
+    int rc = parse_opts_into(argc, argv, allow_run, o);
+    if (rc) {
+        free(o->sets);
+        o->sets = NULL;
+    }
+    return rc;
+}
+
 /* Whole file as a string (NULL + errno on failure). */
 static char *read_text(const char *path)
 {
@@ -179,6 +191,7 @@ static char *read_text(const char *path)
 static int load(const opts *o, cp_scenario **sc, cp_derived_list *dl)
 {
     cp_msg m;
+    memset(dl, 0, sizeof *dl);
     cp_status st = cp_scenario_load(o->scenario, o->sets, o->nsets, sc, &m);
     if (st != CP_OK) {
         fprintf(stderr, "chemopost: %s\n", m.text);
@@ -200,7 +213,12 @@ static int cmd_info(int argc, char **argv)
     if (rc) return rc;
     cp_scenario *sc = NULL;
     cp_derived_list dl;
-    if ((rc = load(&o, &sc, &dl))) return rc;
+    if ((rc = load(&o, &sc, &dl))) {
+        cp_derived_list_free(&dl);
+        cp_scenario_destroy(&sc);
+        free(o.sets);
+        return rc;
+    }
     cp_scenario_print(sc, &dl, stdout);
     cp_sim_params p;
     cp_msg m;
@@ -537,21 +555,37 @@ static int cmd_run(int argc, char **argv)
     int rc = parse_opts(argc, argv, 1, &o);
     if (rc) return rc;
     double t_start = wall();
+    /* everything the run holds, freed at out: on every exit (LeakSanitizer
+     * runs the error paths too) */
     cp_scenario *sc = NULL;
     cp_derived_list dl;
-    if ((rc = load(&o, &sc, &dl))) return rc;
+    memset(&dl, 0, sizeof dl);
+    char *text = NULL, *hash_text = NULL, *overrides = NULL, *h5path = NULL, *ckpath = NULL;
+    int *beads = NULL;
+    const char **pnames = NULL;
+    double *radius = NULL;
+    run_ctx r;
+    memset(&r, 0, sizeof r);
     cp_msg m;
+    cp_status st;
+    if ((rc = load(&o, &sc, &dl))) goto out;
 
     /* the scenario as run: file text, then the overrides as comments */
-    char *text = read_text(o.scenario);
+    text = read_text(o.scenario);
     if (!text) {
         fprintf(stderr, "chemopost: cannot read '%s': %s\n", o.scenario, strerror(errno));
-        return EXIT_BAD_INPUT;
+        rc = EXIT_BAD_INPUT;
+        goto out;
     }
     size_t tl = strlen(text) + 64;
     for (int i = 0; i < o.nsets; i++) tl += strlen(o.sets[i]) + 8;
-    char *hash_text = malloc(tl), *overrides = malloc(tl);
-    if (!hash_text || !overrides) return EXIT_BAD_INPUT;
+    hash_text = malloc(tl);
+    overrides = malloc(tl);
+    if (!hash_text || !overrides) {
+        fprintf(stderr, "chemopost: out of memory\n");
+        rc = EXIT_BAD_INPUT;
+        goto out;
+    }
     strcpy(hash_text, text);
     overrides[0] = 0;
     if (o.nsets) strcat(hash_text, "\n; command-line overrides (--set):\n");
@@ -585,29 +619,36 @@ static int cmd_run(int argc, char **argv)
     /* output names, refused before anything runs */
     const char *prefix = o.output ? o.output : sc->output;
     size_t pl = strlen(prefix) + 16;
-    char *h5path = malloc(pl), *ckpath = malloc(pl);
+    h5path = malloc(pl);
+    ckpath = malloc(pl);
+    if (!h5path || !ckpath) {
+        fprintf(stderr, "chemopost: out of memory\n");
+        rc = EXIT_BAD_INPUT;
+        goto out;
+    }
     snprintf(h5path, pl, "%s.h5", prefix);
     snprintf(ckpath, pl, "%s.ckpt", prefix);
     if (cp_output_check_writable(h5path, &m) != CP_OK) {
         fprintf(stderr, "chemopost: output prefix '%s': %s\n", prefix, m.text);
-        return EXIT_IO;
+        rc = EXIT_IO;
+        goto out;
     }
 
     /* the scene */
-    run_ctx r;
-    memset(&r, 0, sizeof r);
     r.sc = sc;
-    cp_status st = cp_sim_create(&r.sim, sc, &m);
+    st = cp_sim_create(&r.sim, sc, &m);
     if (st != CP_OK) {
         fprintf(stderr, "chemopost: %s: %s\n", o.scenario, m.text);
-        return EXIT_BAD_INPUT;
+        rc = EXIT_BAD_INPUT;
+        goto out;
     }
     cp_sim_counts counts = {0, 0, 0};
     if (o.restart) {
         st = cp_sim_restore(&r.sim, o.restart, hash_text, &counts, &m);
         if (st != CP_OK) {
             fprintf(stderr, "chemopost: restart: %s\n", m.text);
-            return st == CP_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+            rc = st == CP_ERR_IO ? EXIT_IO : EXIT_BAD_INPUT;
+            goto out;
         }
         printf("restart: %s at step %ld (t = %g s); %ld rows, %ld frames, %ld snapshots kept\n",
                o.restart, r.sim.cpl->step, r.sim.cpl->step * sc->dt, counts.rows, counts.frames,
@@ -621,13 +662,19 @@ static int cmd_run(int argc, char **argv)
     r.beadpos = malloc((size_t)(3 * nbeads + 3) * sizeof(double));
     if (setup_columns(&r) != 0 || !r.beadpos) {
         fprintf(stderr, "chemopost: out of memory\n");
-        return EXIT_BAD_INPUT;
+        rc = EXIT_BAD_INPUT;
+        goto out;
     }
 
     /* the run file */
-    int *beads = calloc((size_t)sc->n_posts + 1, sizeof *beads);
-    const char **pnames = calloc((size_t)sc->n_posts + 1, sizeof *pnames);
-    double *radius = calloc((size_t)nbeads + 1, sizeof *radius);
+    beads = calloc((size_t)sc->n_posts + 1, sizeof *beads);
+    pnames = calloc((size_t)sc->n_posts + 1, sizeof *pnames);
+    radius = calloc((size_t)nbeads + 1, sizeof *radius);
+    if (!beads || !pnames || !radius) {
+        fprintf(stderr, "chemopost: out of memory\n");
+        rc = EXIT_BAD_INPUT;
+        goto out;
+    }
     for (int p = 0, b = 0; p < sc->n_posts; p++) {
         beads[p] = sc->posts[p].beads;
         pnames[p] = sc->posts[p].name;
@@ -653,7 +700,8 @@ static int cmd_run(int argc, char **argv)
                               counts.snapshots, &m);
         if (st != CP_OK) {
             fprintf(stderr, "chemopost: restart: cannot continue the run file: %s\n", m.text);
-            return EXIT_IO;
+            rc = EXIT_IO;
+            goto out;
         }
     } else {
         st = cp_output_create(&r.out, h5path, &info, &m);
@@ -661,11 +709,14 @@ static int cmd_run(int argc, char **argv)
         if (st == CP_OK) st = cp_output_attr_str(r.out, "/", "overrides", overrides, &m);
         if (st == CP_OK) st = cp_output_attr_f64(r.out, "parameters", "transient", sc->transient, &m);
         if (st == CP_OK) st = cp_output_attr_str(r.out, "parameters", "transient.unit", "s", &m);
-        if (st != CP_OK) return io_fail(&r, &m);
+        if (st != CP_OK) { rc = io_fail(&r, &m); goto out; }
     }
     free(beads);
     free(pnames);
     free(radius);
+    beads = NULL;
+    pnames = NULL;
+    radius = NULL;
     printf("output: %s (+ %s)\n", h5path, cp_output_xdmf_path(r.out));
     if (sc->checkpoint_every) printf("  checkpoints: %s every %ld steps\n", ckpath, sc->checkpoint_every);
 
@@ -680,8 +731,8 @@ static int cmd_run(int argc, char **argv)
     const long steps = sc->steps, out_every = sc->output_every, snap_every = sc->snapshot_every,
                ck_every = sc->checkpoint_every;
     if (!o.restart) {
-        if ((st = write_row(&r, &m)) != CP_OK) return io_fail(&r, &m);
-        if (snap_every && (st = write_snapshot(&r, &m)) != CP_OK) return io_fail(&r, &m);
+        if ((st = write_row(&r, &m)) != CP_OK) { rc = io_fail(&r, &m); goto out; }
+        if (snap_every && (st = write_snapshot(&r, &m)) != CP_OK) { rc = io_fail(&r, &m); goto out; }
     }
 
     /* the time loop: blocks between events, one parallel region each */
@@ -713,7 +764,8 @@ static int cmd_run(int argc, char **argv)
                 fprintf(stderr, "chemopost: the last good checkpoint '%s' is kept (not overwritten)\n",
                         ckpath);
             cp_output_close(&r.out, NULL);
-            return EXIT_UNSTABLE;
+            rc = EXIT_UNSTABLE;
+            goto out;
         }
         if (!pe_warned) { /* FTCS positivity limit, once per run: a warning, it stays stable */
             size_t pc;
@@ -728,12 +780,12 @@ static int cmd_run(int argc, char **argv)
                 pe_warned = 1;
             }
         }
-        if (n % out_every == 0 && (st = write_row(&r, &m)) != CP_OK) return io_fail(&r, &m);
+        if (n % out_every == 0 && (st = write_row(&r, &m)) != CP_OK) { rc = io_fail(&r, &m); goto out; }
         if (snap_every && n % snap_every == 0 && (st = write_snapshot(&r, &m)) != CP_OK)
-            return io_fail(&r, &m);
+            { rc = io_fail(&r, &m); goto out; }
         if (ck_every && (n % ck_every == 0 || n == steps) &&
             (st = save_ckpt(&r, ckpath, hash_text, &m)) != CP_OK)
-            return io_fail(&r, &m);
+            { rc = io_fail(&r, &m); goto out; }
 
         double now = wall();
         if (!o.quiet && now - t_loop > 3.0 && (now - t_prog > (tty ? 0.5 : 10.0) || n == steps)) {
@@ -759,14 +811,16 @@ static int cmd_run(int argc, char **argv)
             if (st != CP_OK || sc2 != CP_OK) {
                 fprintf(stderr, "chemopost: stopped by %s at step %ld, but: %s\n",
                         sig == SIGINT ? "SIGINT" : "SIGTERM", n, st != CP_OK ? m.text : m2.text);
-                return EXIT_IO;
+                rc = EXIT_IO;
+                goto out;
             }
             fprintf(stderr, "chemopost: stopped by %s at step %ld (t = %.6g s); checkpoint written to "
                     "'%s'.\n  continue with: chemopost run %s", sig == SIGINT ? "SIGINT" : "SIGTERM",
                     n, n * sc->dt, ckpath, o.scenario);
             for (int i = 0; i < o.nsets; i++) fprintf(stderr, " --set '%s'", o.sets[i]);
             fprintf(stderr, " --output %s --restart %s\n", prefix, ckpath);
-            return sig == SIGINT ? 130 : 143;
+            rc = sig == SIGINT ? 130 : 143;
+            goto out;
         }
     }
     if (!o.quiet && progress_shown && tty) fputc('\n', stderr);
@@ -790,7 +844,8 @@ static int cmd_run(int argc, char **argv)
     analyse(sc, r.out, h5path, -1);
     if (cp_output_close(&r.out, &m) != CP_OK) {
         fprintf(stderr, "chemopost: I/O error: %s\n", m.text);
-        return EXIT_IO;
+        rc = EXIT_IO;
+        goto out;
     }
     rc = 0;
     if (!o.no_plot) {
@@ -805,14 +860,20 @@ static int cmd_run(int argc, char **argv)
                 printf("note: the plot script exited with status %d; the run itself is complete\n", prc);
         }
     }
+out:
+    cp_output_close(&r.out, NULL); /* after an error: keep what was written */
     for (int k = 0; k < 4; k++) free(r.buf[k]);
-    for (int j = 0; j < sc->n_species; j++) free(r.cbuf[j]);
+    if (r.cbuf && sc)
+        for (int j = 0; j < sc->n_species; j++) free(r.cbuf[j]);
     free(r.cbuf);
     free(r.beadpos);
     free(r.cols);
     free(r.colnames);
     free(r.row);
     cp_sim_destroy(&r.sim);
+    free(beads);
+    free(pnames);
+    free(radius);
     cp_derived_list_free(&dl);
     cp_scenario_destroy(&sc);
     free(text);

@@ -10,11 +10,8 @@ if(TARGET chemopost AND CP_PYTHON)
                      --work ${CMAKE_CURRENT_BINARY_DIR}/work_${case} ${case})
     set_tests_properties(run_${case} PROPERTIES LABELS unit TIMEOUT 120)
   endforeach()
-  # The program's early error exits (bad option, unwritable folder, blow-up)
-  # return without freeing the scenario and buffers they hold; the OS frees
-  # them at exit, but LeakSanitizer would turn exit codes 2/3/4 into 1. Known
-  # and noted (issue 9); the successful paths are leak-checked by the others.
-  set_tests_properties(run_errors PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  # Every exit of `chemopost run` (errors, blow-ups, signals) frees what it
+  # holds, so LeakSanitizer checks the error paths as well (Asan build).
   # Faults (issue 9): random SIGKILLs + restarts (bitwise vs uninterrupted), disk full on a
   # 256 KiB tmpfs and a read-only mount (root only; SKIP lines otherwise). test_faults.py.
   foreach(case kills diskfull readonly)
@@ -24,7 +21,4 @@ if(TARGET chemopost AND CP_PYTHON)
                      --work ${CMAKE_CURRENT_BINARY_DIR}/work_faults_${case} ${case})
     set_tests_properties(run_faults_${case} PROPERTIES LABELS unit TIMEOUT 120)
   endforeach()
-  # exit 4 paths return without freeing (as run_errors)
-  set_tests_properties(run_faults_diskfull run_faults_readonly
-                       PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
