@@ -19,6 +19,7 @@
 #endif
 
 #include "analysis.h"
+#include "clock.h"
 #include "checkpoint.h"
 #include "flowfield.h"
 #include "output.h"
@@ -304,19 +305,7 @@ static int cmd_plot(int argc, char **argv)
 static volatile sig_atomic_t g_signal = 0;
 static void on_signal(int sig) { g_signal = sig; }
 
-static double wall(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
-static void fmt_time(double s, char *buf, size_t n)
-{
-    if (s < 120) snprintf(buf, n, "%.1f s", s);
-    else if (s < 7200) snprintf(buf, n, "%.2f min", s / 60);
-    else snprintf(buf, n, "%.3f h", s / 3600);
-}
 
 typedef struct {
     const cp_scenario *sc;
@@ -554,7 +543,7 @@ static int cmd_run(int argc, char **argv)
     opts o;
     int rc = parse_opts(argc, argv, 1, &o);
     if (rc) return rc;
-    double t_start = wall();
+    double t_start = cp_wall();
     /* everything the run holds, freed at out: on every exit (LeakSanitizer
      * runs the error paths too) */
     cp_scenario *sc = NULL;
@@ -737,7 +726,7 @@ static int cmd_run(int argc, char **argv)
 
     /* the time loop: blocks between events, one parallel region each */
     const long step0 = cpl->step;
-    const double t_loop = wall();
+    const double t_loop = cp_wall();
     const int tty = isatty(fileno(stderr));
     double t_prog = t_loop;
     int progress_shown = 0;
@@ -787,14 +776,14 @@ static int cmd_run(int argc, char **argv)
             (st = save_ckpt(&r, ckpath, hash_text, &m)) != CP_OK)
             { rc = io_fail(&r, &m); goto out; }
 
-        double now = wall();
+        double now = cp_wall();
         if (!o.quiet && now - t_loop > 3.0 && (now - t_prog > (tty ? 0.5 : 10.0) || n == steps)) {
             double done = (double)(n - step0), el = now - t_loop;
             double mlups = done * cells / el / 1e6;
             double eta = done > 0 ? (double)(steps - n) * el / done : 0;
             char ts[32], es[32];
-            fmt_time(n * sc->dt, ts, sizeof ts);
-            fmt_time(eta, es, sizeof es);
+            cp_fmt_duration(n * sc->dt, ts, sizeof ts);
+            cp_fmt_duration(eta, es, sizeof es);
             fprintf(stderr, "%sstep %ld/%ld  t = %s  %5.1f %%  %.1f MLUPS  ETA %s%s",
                     tty ? "\r" : "", n, steps, ts, 100.0 * n / steps, mlups, es,
                     tty ? "   " : "\n");
@@ -824,10 +813,10 @@ static int cmd_run(int argc, char **argv)
         }
     }
     if (!o.quiet && progress_shown && tty) fputc('\n', stderr);
-    double el = wall() - t_loop;
+    double el = cp_wall() - t_loop;
     double done = (double)(cpl->step - step0);
     printf("done: %ld steps (t = %g s) in %.3f s wall (%.3f s total), %.1f MLUPS\n",
-           (long)done, cpl->step * sc->dt, el, wall() - t_start, el > 0 ? done * cells / el / 1e6 : 0.0);
+           (long)done, cpl->step * sc->dt, el, cp_wall() - t_start, el > 0 ? done * cells / el / 1e6 : 0.0);
     {
         static const char *const names[CP_NPHASES] = {"IB+posts forces", "buoyancy", "enzymes",
                                                       "LBM sweep", "FTCS", "bead update"};

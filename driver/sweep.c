@@ -12,6 +12,8 @@
 #define _DEFAULT_SOURCE /* flock */
 #include "sweep.h"
 
+#include "clock.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -147,19 +149,7 @@ static char *trim(char *s)
     return s;
 }
 
-static double wall(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
-static void fmt_dur(double s, char *buf, size_t n)
-{
-    if (s < 120) snprintf(buf, n, "%.1f s", s);
-    else if (s < 7200) snprintf(buf, n, "%.1f min", s / 60);
-    else snprintf(buf, n, "%.2f h", s / 3600);
-}
 
 static int mkdir_p(const char *path)
 {
@@ -1593,11 +1583,11 @@ static int lock_dir(const sw_run *r)
     int fd = open(p, O_RDWR | O_CREAT, 0666);
     free(p);
     if (fd < 0) return -1;
-    double t0 = wall();
+    double t0 = cp_wall();
     int said = 0;
     while (flock(fd, LOCK_EX | LOCK_NB) != 0) {
         if (errno != EWOULDBLOCK && errno != EINTR) { close(fd); return -1; }
-        if (wall() - t0 > LOCK_WAIT_S) {
+        if (cp_wall() - t0 > LOCK_WAIT_S) {
             close(fd);
             errno = EWOULDBLOCK;
             return -2;
@@ -1700,7 +1690,7 @@ static int run_sweep(sw_run *r)
     write_summary(r);
     const int total_todo = s->ncases - ndone - nfail;
     int finished_now = 0, next = 0, running = 0, forwarded = 0;
-    double t0 = wall(), busy = 0;
+    double t0 = cp_wall(), busy = 0;
     while (1) {
         while (!g_stop && running < r->jobs && next < s->ncases) {
             sw_case *k = &s->cases[next++];
@@ -1718,7 +1708,7 @@ static int run_sweep(sw_run *r)
             k->restarted = restart;
             k->attempts++;
             k->state = CASE_RUNNING;
-            k->t_start = wall();
+            k->t_start = cp_wall();
             running++;
             printf("[%*d/%d] %s: started%s (log %s/%s.log)\n", (int)log10(s->ncases) + 1, next,
                    s->ncases, k->name, restart ? ", continued from its checkpoint" : "",
@@ -1749,11 +1739,11 @@ static int run_sweep(sw_run *r)
             if (s->cases[c].state == CASE_RUNNING && s->cases[c].pid == pid) k = &s->cases[c];
         if (!k) continue;
         running--;
-        k->wall_s = wall() - k->t_start;
+        k->wall_s = cp_wall() - k->t_start;
         busy += k->wall_s;
         int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         char dur[32], why[512], res[700];
-        fmt_dur(k->wall_s, dur, sizeof dur);
+        cp_fmt_duration(k->wall_s, dur, sizeof dur);
         const char *what = NULL;
         if (code == 0) {
             if (read_results(r, k, why, sizeof why) == 0) {
@@ -1800,8 +1790,8 @@ static int run_sweep(sw_run *r)
         char eta[48] = "";
         if (finished_now && left > 0 && !g_stop) {
             char e[32];
-            double per = (wall() - t0) / finished_now;
-            fmt_dur(per * left, e, sizeof e);
+            double per = (cp_wall() - t0) / finished_now;
+            cp_fmt_duration(per * left, e, sizeof e);
             snprintf(eta, sizeof eta, ", ETA %s", e);
         }
         printf("[%*d/%d] %s: %s in %s: %s (%d running, %d left%s)\n", (int)log10(s->ncases) + 1,
@@ -1815,8 +1805,8 @@ static int run_sweep(sw_run *r)
     nfail = count_state(s, CASE_FAILED);
     int nstop = s->ncases - ndone - nfail;
     char el[32];
-    fmt_dur(wall() - t0, el, sizeof el);
-    const double span = wall() - t0;
+    cp_fmt_duration(cp_wall() - t0, el, sizeof el);
+    const double span = cp_wall() - t0;
     printf("summary: %s/summary.csv and %s/summary.h5: %d done, %d failed, %d not finished "
            "(this session: %d case%s in %s wall, %.1f cases per hour, %.2f cases busy on "
            "average)\n", r->dir, r->dir, ndone, nfail, nstop, finished_now,
