@@ -44,6 +44,7 @@ struct cp_output {
      * complete flush (publish): a run killed while creating its file leaves any
      * earlier file of that name intact and never a half-written one */
     char creating[PATH_MAX_ + 16];
+    long lost; /* snapshots of the checkpoint unreadable at a restart */
 };
 
 static cp_status publish(cp_output *o, cp_msg *msg);
@@ -553,6 +554,7 @@ cp_status cp_output_flush(cp_output *o, cp_msg *msg)
 long cp_output_rows(const cp_output *o) { return o ? o->rows : 0; }
 long cp_output_snapshots(const cp_output *o) { return o ? o->snaps : 0; }
 long cp_output_frames(const cp_output *o) { return o ? o->frames : 0; }
+long cp_output_lost_snapshots(const cp_output *o) { return o ? o->lost : 0; }
 const char *cp_output_xdmf_path(const cp_output *o) { return o ? o->xmf : NULL; }
 
 /* ---- snapshots and XDMF ------------------------------------------------------ */
@@ -607,7 +609,8 @@ static cp_status write_xmf(cp_output *o, cp_msg *msg)
     fprintf(f, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
                "<Xdmf Version=\"2.0\">\n <Domain>\n"
                "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
-    for (long i = 0; i < o->snaps; i++) fputs(o->snap_xml[i], f);
+    for (long i = 0; i < o->snaps; i++)
+        if (o->snap_xml[i]) fputs(o->snap_xml[i], f); /* NULL: lost (reopen) */
     fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
     int err = ferror(f) ? EIO : 0;
     if (fflush(f) != 0 && !err) err = errno;
@@ -1025,25 +1028,30 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
         if (H5Literate(sr, H5_INDEX_NAME, H5_ITER_INC, &idx, copy_root_link, &c) < 0)
             s = h5_fail(msg, path, c.failed[0] ? c.failed : "listing the root group");
     }
-    /* the checkpoint's snapshots */
-    if (s == CP_OK && snapshots > 0 && H5Lexists(src, "fields", H5P_DEFAULT) <= 0)
-        s = cp_fail(msg, CP_ERR_IO, "run file '%s' has no /fields but the checkpoint counts %ld "
-                    "snapshots", path, snapshots);
+    /* the checkpoint's snapshots. One that cannot be read (a SIGKILL can
+     * tear HDF5's metadata writes, README "crash consistency") is dropped:
+     * the run goes on without it (counted in o->lost, listed by no XDMF
+     * entry) instead of refusing to continue the whole run. */
     if (s == CP_OK && snapshots > 0) {
-        hid_t SF = H5Gopen2(src, "fields", H5P_DEFAULT);
+        hid_t SF = H5Lexists(src, "fields", H5P_DEFAULT) > 0 ? H5Gopen2(src, "fields", H5P_DEFAULT) : -1;
         hid_t DF = H5Gcreate2(dst, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-        if (SF < 0 || DF < 0) s = h5_fail(msg, path, "opening /fields");
+        if (DF < 0) s = h5_fail(msg, tmp, "creating /fields");
         for (long i = 0; s == CP_OK && i < snapshots; i++) {
             char nm[32];
             snprintf(nm, sizeof nm, "%06ld", i);
-            if (H5Lexists(SF, nm, H5P_DEFAULT) <= 0) {
-                s = cp_fail(msg, CP_ERR_IO, "run file '%s': snapshot /fields/%s of the checkpoint "
-                            "is missing", path, nm);
-                break;
+            if (o->snaps == o->cap_snaps) {
+                long cap = o->cap_snaps ? 2 * o->cap_snaps : 64;
+                char **p = realloc(o->snap_xml, (size_t)cap * sizeof *p);
+                if (!p) { s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory"); break; }
+                o->snap_xml = p;
+                o->cap_snaps = cap;
             }
-            if (copy_tree(SF, nm, DF) < 0) {
-                s = h5_fail(msg, path, "copying a snapshot");
-                break;
+            if (!(SF >= 0 && H5Lexists(SF, nm, H5P_DEFAULT) > 0 && copy_tree(SF, nm, DF) >= 0)) {
+                if (H5Lexists(DF, nm, H5P_DEFAULT) > 0) H5Ldelete(DF, nm, H5P_DEFAULT);
+                H5Eclear2(H5E_DEFAULT);
+                o->lost++;
+                o->snap_xml[o->snaps++] = NULL;
+                continue;
             }
             hid_t g = H5Gopen2(DF, nm, H5P_DEFAULT);
             double t = 0;
@@ -1057,13 +1065,6 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
             if (g >= 0) {
                 H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, NULL, scan_field, &sc);
                 H5Gclose(g);
-            }
-            if (o->snaps == o->cap_snaps) {
-                long cap = o->cap_snaps ? 2 * o->cap_snaps : 64;
-                char **p = realloc(o->snap_xml, (size_t)cap * sizeof *p);
-                if (!p) { s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory"); break; }
-                o->snap_xml = p;
-                o->cap_snaps = cap;
             }
             char *xml = snap_xml(o, i, t, sc.f, sc.n);
             if (!xml) { s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory"); break; }

@@ -147,8 +147,10 @@ cp_status cp_output_attr_f64(cp_output *o, const char *group, const char *name, 
  * frames and only snapshots numbered < snapshots, synced and renamed over
  * path, which is then opened read-write; the XDMF index is rewritten. info as
  * for create (the root attributes and /parameters are copied as they are).
- * Needs the disk space of one more copy of the file. Errors: CP_ERR_IO (not
- * the run file of this scenario, missing columns or snapshots, HDF5, disk),
+ * Needs the disk space of one more copy of the file. A snapshot of the
+ * checkpoint that cannot be read (lost in a crash) is left out and counted
+ * (cp_output_lost_snapshots); its number is not reused. Errors: CP_ERR_IO
+ * (not the run file of this scenario, missing columns, HDF5, disk),
  * CP_ERR_NOMEM. */
 cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_info *info,
                            const cp_output_column *cols, int ncols, long rows, long frames,
@@ -158,5 +160,8 @@ cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_in
  * Errors: CP_ERR_STATE, CP_ERR_PARAM, CP_ERR_IO. */
 cp_status cp_output_read_column(cp_output *o, const char *name, double *buf, long n,
                                 cp_msg *msg);
+
+/* Snapshots the last cp_output_reopen could not read back and left out. */
+long cp_output_lost_snapshots(const cp_output *o);
 
 #endif /* CP_OUTPUT_H */
