@@ -257,17 +257,20 @@ def case_diskfull(a):
         check(ok and rows >= 1, f"earlier output readable with h5py: {rows} rows, consistent {why}")
         if ok:
             # the snapshot being written when the disk filled is unlinked by cp_output_snapshot
-            # (HDF5 cannot roll back its space, but the file lists whole snapshots only):
-            # compare the rows, the trajectories and the snapshots the XDMF index lists
+            # (HDF5 cannot roll back its space, but the file holds whole snapshots only):
+            # compare the rows, the trajectories and every snapshot in the file
             import re
             listed = sorted(set(re.findall(r"full\.h5:/?(fields/\d+)/", open(p + ".xmf").read())))
             bad = []
             with h5py.File(p + ".h5", "r") as f:
                 names = ["timeseries/" + c for c in f["timeseries"]] + \
                         ["particles/posts/position/" + k for k in ("value", "step", "time")]
-                for g in listed:
+                # every snapshot in the file, listed or not: one whose XDMF rewrite hit the
+                # full disk is whole in the HDF5 file and must equal the reference
+                in_file = ["fields/" + g for g in f["fields"]]
+                for g in in_file:
                     names += [g + "/" + d for d in f[g]]
-                nsnap_file = len(f["fields"])
+                nsnap_file = len(in_file)
                 for k in names:
                     try:
                         v, r = f[k][()], dref[k]
@@ -282,8 +285,10 @@ def case_diskfull(a):
                         bad.append(k)
             check(listed and not bad, f"the {rows} rows and the {len(listed)} snapshots the XDMF lists "
                   "read back bitwise those of the reference run" + (f" (differ: {bad[:4]})" if bad else ""))
-            check(nsnap_file == len(listed), f"no half-written snapshot left in /fields: {nsnap_file} "
-                  f"in the file, {len(listed)} listed by the XDMF index")
+            check(nsnap_file - len(listed) in (0, 1) and not bad,
+                  f"no half-written snapshot left in /fields: {nsnap_file} in the file, all whole, "
+                  f"{len(listed)} listed by the XDMF index (one more when the disk filled on the "
+                  "index rewrite)")
         xmf = p + ".xmf"
         try:
             ET.parse(xmf)
