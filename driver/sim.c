@@ -253,6 +253,9 @@ cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out, 
             for (int i = 0; i < 6; i++)
                 fprintf(out, "        spring %-8s lambda = %-10.4g dt_max = %-10.4g margin dt_max/dt = %.3g\n",
                         nm[i], lam[i], dtm[i], dtm[i] / p->pp.dt);
+            fprintf(out, "        stability number %.3g (<= 1 passes; %s)\n", stab.number,
+                    p->pp.no_fluid ? "lambda M dt <= 1"
+                                   : "lambda M dt^2 <= 4 with the fluid, kernels/POSTS.md");
             fprintf(out, "        Morse overlap at f_design: bead-bead %.4g, bead-wall %.4g (lattice)\n",
                     stab.morse_overlap, stab.wall_overlap);
         }
@@ -299,7 +302,6 @@ cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out, 
 cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg)
 {
     const cp_scenario *s = sim->sc;
-    if (!(s->stokes_scale > 1)) return CP_OK;
     const cp_lbm *l = sim->lbm;
     double sum = 0, vmax = -1;
     size_t cmax = 0;
@@ -313,11 +315,22 @@ cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg)
         }
     }
     const double mean = sum / (double)l->ncells, nu_l = (s->tau - 0.5) / 3.0;
-    const double re = mean * s->n[2] / nu_l;
-    if (!(re > CP_STOKES_RE_MAX)) return CP_OK;
     const double conv = s->dx / s->dt;
     const int x = (int)(cmax % (size_t)s->n[0]), y = (int)(cmax / (size_t)s->n[0] % (size_t)s->n[1]),
               z = (int)(cmax / ((size_t)s->n[0] * s->n[1]));
+    const double cell_re = vmax / nu_l;
+    if (cell_re > CP_CELL_RE_MAX)
+        return cp_fail(msg, CP_ERR_UNSTABLE,
+                       "the cell Reynolds number |u| dx / nu = %.4g at cell (%d, %d, %d) exceeds "
+                       "%g (|u| = %.4g m/s, nu = %.4g m^2/s of the model, tau = %.6g): the lattice "
+                       "Boltzmann flow is no longer accurate there (near tau = 1/2 it ends tens of "
+                       "percent off while staying finite); use a larger tau (a larger dt or nu) or "
+                       "a weaker forcing",
+                       cell_re, x, y, z, CP_CELL_RE_MAX, vmax * conv, nu_l * s->dx * s->dx / s->dt,
+                       s->tau);
+    if (!(s->stokes_scale > 1)) return CP_OK;
+    const double re = mean * s->n[2] / nu_l;
+    if (!(re > CP_STOKES_RE_MAX)) return CP_OK;
     return cp_fail(msg, CP_ERR_UNSTABLE,
                    "the scaled flow's Re = s <|u|> H / nu = %.4g exceeds %g "
                    "(mean |u| = %.4g m/s; fastest cell (%d, %d, %d) at %.4g m/s): [numerics] "

@@ -14,8 +14,12 @@ box (seconds) and checks the exit status and the message:
   peclet   FTCS cell Peclet U dx / D > 2: refused at setup for the declared
            velocity_scale; at run time (a faster flow than declared) one
            warning with step, time and cell (the update stays stable there)
-  springs  posts stiffer than the explicit limit lambda M dt < 1: a given k_s
+  springs  posts stiffer than the explicit limit lambda M dt^2 <= 4: a given k_s
            and ib_every sub-cycling are refused at setup, naming the spring
+  cellre   LBM cell Reynolds number u dx / nu > 10 (TRT near tau = 1/2: stable
+           but tens of percent off, perf/RESULTS.md "Stability map"): stopped
+           by the watchdog with exit 3, naming the cell; the same duct at a
+           tenth of the force runs
   stokes   stokes_scale with Re = s U H / nu > 0.1: refused at setup; a flow
            faster than declared is stopped at run time (exit 3, Re, cell);
            the reaction-fraction limit seen with the scaled dt is refused
@@ -173,7 +177,9 @@ def case_peclet(exe, work):
 
 
 def case_springs(exe, work):
-    p = scene(work, "ks", extra=POST.format(extra="k_s = 1e-3 N/m"))
+    # k_s = 0.02 N/m = 55.8 lattice: lambda M dt^2 = 4 k_s M = 55 > 4; it does
+    # blow up (kernels/POSTS.md measured the blow-up at k_s ~ 42-45 lattice)
+    p = scene(work, "ks", extra=POST.format(extra="k_s = 0.02 N/m"))
     rc, so, se = run(exe, "run", p, *out(work, "ks"))
     check(rc == 1 and "stretching spring" in se,
           f"a stiff given k_s refused at setup (exit {rc}): {se.strip()[-220:]}")
@@ -213,6 +219,30 @@ def case_stokes(exe, work):
     rc, so, se = run(exe, "run", p, *out(work, "st_rx"))
     check(rc == 1 and "reaction" in se,
           f"s = 50: reaction fraction 0.22 > 0.1 with the scaled dt refused (exit {rc}): {se.strip()[-220:]}")
+
+
+def case_cellre(exe, work):
+    # TRT at tau = 0.5008 (nu = 0.0008/3 = 2.67e-4 lattice; dt = 2.67e-6 s from
+    # tau, nu and dx), periodic duct along x. Lattice force F = 1.13e-6: the
+    # centre accelerates at ~F per step (viscous effects reach it only after
+    # ~(H/2)^2/nu = 6e4 steps), so u dx/nu = u/nu passes 10 at ~2400 steps
+    # (6.4 ms) while |u| ~ 0.003 is far below the Mach bound; its steady
+    # state (~0.02, u dx/nu ~ 75) would be tens of percent off the Stokes duct.
+    # f = F rho0 dx / dt^2 = 1.13e-6 * 1000 * 1e-4 / (2.667e-6)^2 = 1.59e4 N/m^3
+    p = scene(work, "cellre", bc="periodic walls walls", fluid="tau = 0.5008\ncollision = trt",
+              duration="0.03 s", out="0.001 s",
+              extra="[body_force]\nforce_density = 1.59e4, 0, 0 N/m^3\n")
+    rc, so, se = run(exe, "run", p, *out(work, "cellre"))
+    msg = se.strip()
+    check(rc == 3, f"cell Reynolds number > 10 stopped by the watchdog: exit {rc}: {msg[-300:]}")
+    check("cell Reynolds number" in msg and "exceeds 10" in msg and "cell (" in msg
+          and "unstable at step" in msg, f"message names the limit, step and cell: {msg[:400]}")
+    # a tenth of the force: u dx/nu reaches ~3.4 by the end (0.03 s), and the run completes
+    p = scene(work, "cellre_ok", bc="periodic walls walls", fluid="tau = 0.5008\ncollision = trt",
+              duration="0.03 s", out="0.001 s",
+              extra="[body_force]\nforce_density = 1.59e3, 0, 0 N/m^3\n")
+    rc, so, se = run(exe, "run", p, *out(work, "cellre_ok"))
+    check(rc == 0, f"the same duct at F/10 runs: exit {rc}: {se.strip()[-200:]}")
 
 
 CASES = {k[5:]: v for k, v in globals().items() if k.startswith("case_")}
