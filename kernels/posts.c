@@ -75,21 +75,55 @@ static void morse_at_force(double F, double eps, double alpha, double *k,
 static int bad_nonneg(double v) { return !isfinite(v) || v < 0; }
 static int bad_pos(double v) { return !isfinite(v) || !(v > 0); }
 
-/* The message of a failed dt check: names the spring, its constant and the
- * largest dt that passes. */
-static cp_status unstable(cp_msg *msg, const char *spring, int post, const char *pname,
-                          double pval, double lam, double M, double dt, double dtmax)
+/* The stability criterion of the explicit bead update (POSTS.md, "Setup
+ * checks"). Fluid-coupled beads: lambda M dt^2 <= CP_POSTS_STAB_LIMIT_FLUID
+ * (the fluid's response to a bead force builds up over the dt lattice steps
+ * between bead updates, so the fast modes see ~dt^2; the constant is
+ * measured). Overdamped beads without fluid, and the optional mobility term:
+ * lambda M dt <= CP_POSTS_STAB_LIMIT (theory: < 2). */
+typedef struct {
+    double M;      /* Stokes mobility 1/(6 pi eta a_min)                    */
+    int fluid;     /* beads move with the fluid                              */
+    int mobility;  /* + dt M F                                               */
+} stab_rule;
+
+static double stab_number(const stab_rule *r, double lam, double dt)
 {
+    double n = r->fluid ? lam * r->M * dt * dt / CP_POSTS_STAB_LIMIT_FLUID : 0.0;
+    if (!r->fluid || r->mobility) n = fmax(n, lam * r->M * dt / CP_POSTS_STAB_LIMIT);
+    return n;
+}
+
+static double stab_dtmax(const stab_rule *r, double lam)
+{
+    if (!(lam > 0)) return INFINITY;
+    double d = r->fluid ? sqrt(CP_POSTS_STAB_LIMIT_FLUID / (lam * r->M)) : INFINITY;
+    if (!r->fluid || r->mobility) d = fmin(d, CP_POSTS_STAB_LIMIT / (lam * r->M));
+    return d;
+}
+
+/* The message of a failed dt check: names the spring, its constant, the
+ * criterion and the largest dt that passes. */
+static cp_status unstable(cp_msg *msg, const stab_rule *r, const char *spring, int post,
+                          const char *pname, double pval, double lam, double dt, double dtmax)
+{
+    const double nf = r->fluid ? lam * r->M * dt * dt : 0.0, nm = lam * r->M * dt;
+    /* which criterion failed: the fluid-coupled one unless only the overdamped one applies
+     * or it is the tighter one (the mobility term) */
+    const int fluid = r->fluid && !(r->mobility && nm / CP_POSTS_STAB_LIMIT >
+                                                      nf / CP_POSTS_STAB_LIMIT_FLUID);
+    const char *what = fluid ? "lambda M dt^2" : "lambda M dt";
+    const char *why = fluid ? "beads moving with the fluid"
+                            : (r->fluid ? "the mobility term" : "overdamped beads without fluid");
+    const double num = fluid ? nf : nm, lim = fluid ? CP_POSTS_STAB_LIMIT_FLUID : CP_POSTS_STAB_LIMIT;
 #define CP_UNSTABLE_FMT                                                        \
-    " (%s = %g) makes the explicit bead update unstable: lambda M dt = %.3g "  \
-    "exceeds %.3g (lambda = %.4g, M = %.4g, dt = %g); the largest dt that "    \
-    "passes is %.4g"
+    " (%s = %g) makes the explicit bead update unstable: %s = %.3g exceeds %g " \
+    "(%s; lambda = %.4g, M = %.4g, dt = %g); the largest dt that passes is %.4g"
     if (post >= 0)
         return cp_fail(msg, CP_ERR_UNSTABLE, "posts: the %s of post %d" CP_UNSTABLE_FMT,
-                       spring, post, pname, pval, lam * M * dt, CP_POSTS_STAB_LIMIT, lam,
-                       M, dt, dtmax);
+                       spring, post, pname, pval, what, num, lim, why, lam, r->M, dt, dtmax);
     return cp_fail(msg, CP_ERR_UNSTABLE, "posts: the %s" CP_UNSTABLE_FMT, spring, pname,
-                   pval, lam * M * dt, CP_POSTS_STAB_LIMIT, lam, M, dt, dtmax);
+                   pval, what, num, lim, why, lam, r->M, dt, dtmax);
 #undef CP_UNSTABLE_FMT
 }
 
@@ -194,19 +228,25 @@ cp_status cp_posts_check(const cp_posts_params *pin, int nposts,
                                q, r, dist, q, r, amn);
         }
 
-    /* Stability of the explicit bead update. A bead moves with the fluid;
-     * a force F on it, spread into the fluid, moves the fluid at the bead by
-     * F / (6 pi eta a) once the Stokes flow has developed (a^2/nu ~ 10
-     * steps; the instantaneous response, F sum phi^2 ~ 0.05 F per step for
-     * peskin4, is smaller). So the coupled beads behave as overdamped beads
-     * with mobility M_eff = 1/(6 pi eta a), and r += dt M F with stiffness
-     * eigenvalue lambda is stable for lambda M dt < 2. The optional mobility
-     * term adds its own M. */
+    /* Stability of the explicit bead update (POSTS.md, "Setup checks"). A
+     * bead moves with the fluid; a force F on it, spread into the fluid, moves
+     * the fluid at the bead by F / (6 pi eta a) only once the Stokes flow has
+     * developed (a^2/nu ~ 10 steps). The instantaneous response is far smaller
+     * (F sum phi^2 ~ 0.05 F per step for peskin4), so a stiff spring's fast
+     * mode sees a response that grows with the dt steps between bead updates
+     * (momentum F dt, then a displacement over dt). Measured in the calibrated
+     * CAT scene (POSTS.md): blow-up at lambda M dt^2 between 10 and 20 (the
+     * anchor, a single bead), 39 and 44 (the stretching mode, dt = 1), 20
+     * and 39 (stretching, dt = 2). We require lambda M dt^2 <= 4, at least
+     * 2.5 times below every measured blow-up. Without fluid (tests) the beads
+     * are overdamped with mobility M: lambda M dt < 2 in theory, <= 1 here;
+     * the optional mobility term adds the same overdamped condition. */
     cp_posts_stability st;
     memset(&st, 0, sizeof st);
     if (nposts == 0) amin = 1.0;
-    const double Ms = 1.0 / (6.0 * M_PI * p.eta * amin);
-    st.mobility = pin->no_fluid ? Ms : Ms * (1.0 + (pin->use_mobility ? 1.0 : 0.0));
+    const stab_rule rule = {1.0 / (6.0 * M_PI * p.eta * amin), !pin->no_fluid,
+                            pin->use_mobility};
+    st.mobility = rule.M;
     double km, kw;
     morse_at_force(p.f_design, p.morse_eps, p.morse_alpha, &km, &st.morse_overlap);
     morse_at_force(p.f_design, p.wall_eps, p.wall_alpha, &kw, &st.wall_overlap);
@@ -216,36 +256,34 @@ cp_status cp_posts_check(const cp_posts_params *pin, int nposts,
     st.lambda_morse = nposts ? 2.0 * km : 0.0; /* pressed from two sides */
     st.lambda_wall = nposts ? kw : 0.0;
     st.lambda_total = lam_chain + st.lambda_morse + st.lambda_wall;
-    const double L = CP_POSTS_STAB_LIMIT, M = st.mobility;
-#define DTMAX(lam) ((lam) > 0 ? L / ((lam) * M) : INFINITY)
-    st.dt_stretch = DTMAX(st.lambda_stretch);
-    st.dt_bend = DTMAX(st.lambda_bend);
-    st.dt_anchor = DTMAX(st.lambda_anchor);
-    st.dt_morse = DTMAX(st.lambda_morse);
-    st.dt_wall = DTMAX(st.lambda_wall);
-    st.dt_total = DTMAX(st.lambda_total);
-#undef DTMAX
+    st.dt_stretch = stab_dtmax(&rule, st.lambda_stretch);
+    st.dt_bend = stab_dtmax(&rule, st.lambda_bend);
+    st.dt_anchor = stab_dtmax(&rule, st.lambda_anchor);
+    st.dt_morse = stab_dtmax(&rule, st.lambda_morse);
+    st.dt_wall = stab_dtmax(&rule, st.lambda_wall);
+    st.dt_total = stab_dtmax(&rule, st.lambda_total);
+    st.number = stab_number(&rule, st.lambda_total, pin->dt);
     if (stab) *stab = st;
     const double dt = pin->dt;
     if (dt > st.dt_stretch)
-        return unstable(msg, "stretching spring", ps_max, "k_s",
+        return unstable(msg, &rule, "stretching spring", ps_max, "k_s",
                         or_default(specs[ps_max].k_s, CP_POSTS_K_STRETCH),
-                        st.lambda_stretch, M, dt, st.dt_stretch);
+                        st.lambda_stretch, dt, st.dt_stretch);
     if (dt > st.dt_bend)
-        return unstable(msg, "bending stiffness", pb_max, "kappa_b",
-                        specs[pb_max].kappa_b, st.lambda_bend, M, dt, st.dt_bend);
+        return unstable(msg, &rule, "bending stiffness", pb_max, "kappa_b",
+                        specs[pb_max].kappa_b, st.lambda_bend, dt, st.dt_bend);
     if (dt > st.dt_anchor)
-        return unstable(msg, "anchor spring", -1, "k_anchor", p.k_anchor,
-                        st.lambda_anchor, M, dt, st.dt_anchor);
+        return unstable(msg, &rule, "anchor spring", -1, "k_anchor", p.k_anchor,
+                        st.lambda_anchor, dt, st.dt_anchor);
     if (dt > st.dt_morse)
-        return unstable(msg, "bead-bead Morse spring at f_design", -1, "morse_eps",
-                        p.morse_eps, st.lambda_morse, M, dt, st.dt_morse);
+        return unstable(msg, &rule, "bead-bead Morse spring at f_design", -1, "morse_eps",
+                        p.morse_eps, st.lambda_morse, dt, st.dt_morse);
     if (dt > st.dt_wall)
-        return unstable(msg, "bead-wall Morse spring at f_design", -1, "wall_eps",
-                        p.wall_eps, st.lambda_wall, M, dt, st.dt_wall);
+        return unstable(msg, &rule, "bead-wall Morse spring at f_design", -1, "wall_eps",
+                        p.wall_eps, st.lambda_wall, dt, st.dt_wall);
     if (dt > st.dt_total)
-        return unstable(msg, "sum of all springs (stretching, anchor, bending, Morse)",
-                        -1, "lambda_total", st.lambda_total, st.lambda_total, M, dt,
+        return unstable(msg, &rule, "sum of all springs (stretching, anchor, bending, Morse)",
+                        -1, "lambda_total", st.lambda_total, st.lambda_total, dt,
                         st.dt_total);
     return CP_OK;
 }

@@ -68,14 +68,19 @@ typedef struct {
 } cp_posts_params;
 
 /* Defaults (see POSTS.md for the reasoning). */
-#define CP_POSTS_K_STRETCH 0.5   /* bond stiffness                        */
+#define CP_POSTS_K_STRETCH 2.0   /* bond stiffness                        */
 #define CP_POSTS_K_ANCHOR 0.5    /* anchor spring                         */
 #define CP_POSTS_MORSE_EPS 0.02  /* Morse depth (bead-bead and wall)      */
 #define CP_POSTS_MORSE_ALPHA 2.0 /* Morse steepness, 1/length             */
 #define CP_POSTS_F_DESIGN 0.02   /* 2x the largest drag of a paper scene  */
-/* Explicit update r += dt M F is stable for lambda M dt < 2 (lambda the
- * largest eigenvalue of the stiffness); we refuse above half of that. */
+/* Overdamped explicit update r += dt M F (no fluid, or the mobility term):
+ * stable for lambda M dt < 2 (lambda the largest eigenvalue of the
+ * stiffness); we refuse above half of that. */
 #define CP_POSTS_STAB_LIMIT 1.0
+/* Beads moving with the fluid: lambda M dt^2 <= this (M the Stokes mobility,
+ * dt the steps between bead updates); measured blow-ups lie at 10-44, see
+ * POSTS.md "Setup checks". */
+#define CP_POSTS_STAB_LIMIT_FLUID 4.0
 
 void cp_posts_params_default(cp_posts_params *p);
 void cp_post_spec_default(cp_post_spec *s); /* the paper's post at (0, 0) */
@@ -88,6 +93,8 @@ typedef struct {
     double lambda_stretch, lambda_bend, lambda_anchor, lambda_morse,
         lambda_wall, lambda_total;
     double dt_stretch, dt_bend, dt_anchor, dt_morse, dt_wall, dt_total;
+    double number;        /* the scene's stability number: its criterion's
+                             left side over its limit (<= 1 passes)         */
     double morse_overlap; /* bead-bead overlap at f_design (lattice units) */
     double wall_overlap;  /* bead-wall overlap at f_design                 */
 } cp_posts_stability;

@@ -234,6 +234,7 @@ static void test_release(void)
     cp_post_spec_default(&s);
     s.x0 = 20; s.y0 = 20;
     s.kappa_b = 0.5; /* stiffer than the paper so that it relaxes in ~1e4 steps */
+    s.k_s = 0.5;     /* the bonds of the earlier default: this test is about bending */
     p.dt = 0.5;      /* which needs a smaller step (the dt check says 0.9) */
     cp_posts *ps;
     cp_msg m;
@@ -376,8 +377,17 @@ static void test_errors(void)
     cp_check_error(cp_posts_create(&ps, &p, 2, s, &m), CP_ERR_UNSTABLE, &m,
                    "stretching spring of post 1 (k_s = 20)", "too stiff a bond refused");
     printf("      message: %s\n", m.text);
-    cp_check(strstr(m.text, "largest dt that passes is 0.05") != NULL,
-             "message gives the largest dt (1 / (4 k_s M) = 0.0510)");
+    cp_check(strstr(m.text, "lambda M dt^2 = 19.6 exceeds 4") != NULL &&
+                 strstr(m.text, "largest dt that passes is 0.45") != NULL,
+             "message gives the fluid-coupled criterion and the largest dt "
+             "(sqrt(4 / (4 k_s M)) = 0.452)");
+    /* the same bond without fluid (overdamped beads): lambda M dt <= 1 */
+    p.no_fluid = 1;
+    cp_check_error(cp_posts_create(&ps, &p, 2, s, &m), CP_ERR_UNSTABLE, &m,
+                   "lambda M dt = 19.6 exceeds 1", "too stiff a bond refused without fluid");
+    cp_check(strstr(m.text, "largest dt that passes is 0.051") != NULL,
+             "message gives the overdamped largest dt (1 / (4 k_s M) = 0.0510)");
+    p.no_fluid = 0;
     s[1].k_s = 0;
     cp_posts_stability st;
     cp_check_ok(cp_posts_check(&p, 2, s, &st, &m), &m, "two paper posts pass the checks");
