@@ -748,7 +748,7 @@ static int cmd_run(int argc, char **argv)
         n = cpl->step;
 
         st = cp_coupled_check(cpl, RHO_MIN, RHO_MAX, &m);
-        if (st == CP_OK) st = cp_sim_check_reynolds(&r.sim, &m); /* stokes_scale > 1 only */
+        if (st == CP_OK) st = cp_sim_check_reynolds(&r.sim, &m); /* cell Re; Re(s) */
         if (st != CP_OK) {
             if (!o.quiet && progress_shown && tty) fputc('\n', stderr);
             fprintf(stderr, "chemopost: the run became unstable at step %ld (t = %.6g s): %s\n", n,
@@ -822,7 +822,7 @@ static int cmd_run(int argc, char **argv)
     printf("done: %ld steps (t = %g s) in %.3f s wall (%.3f s total), %.1f MLUPS\n",
            (long)done, cpl->step * sc->dt, el, cp_wall() - t_start, el > 0 ? done * cells / el / 1e6 : 0.0);
     {
-        static const char *const names[CP_NPHASES] = {"IB+posts forces", "buoyancy", "enzymes",
+        static const char *const names[CP_NPHASES] = {"IB+posts forces", "force field + buoyancy", "enzymes",
                                                       "LBM sweep", "FTCS", "bead update"};
         double tot = 0;
         for (int k = 0; k < CP_NPHASES; k++) tot += cpl->t_phase[k];

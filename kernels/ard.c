@@ -664,10 +664,12 @@ double cp_ard_source_total(const cp_ard *a, int j)
     return a->dt * t;
 }
 
-void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz)
+/* The buoyancy pass of cp_ard_add_buoyancy (body == NULL: fz += F_b) and of
+ * cp_ard_set_force (fx = b0, fy = b1, fz = b2 + F_b: one pass instead of a
+ * memset of three arrays and a second pass over fz). */
+static void buoyancy_pass(cp_ard *a, const double *body, cp_real *fx, cp_real *fy, cp_real *fz)
 {
     const int M = a->nspecies;
-    if (M == 0) return;
     const int nx = a->nx;
     const size_t nrows = a->nrows;
     size_t r0, r1;
@@ -686,6 +688,16 @@ void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz)
     }
     for (size_t r = r0; r < r1; r++) {
         cp_real *restrict f = fz + r * nx;
+        if (body) {
+            cp_real *restrict gx = fx + r * nx, *restrict gy = fy + r * nx;
+            const cp_real b0 = (cp_real)body[0], b1 = (cp_real)body[1], b2 = (cp_real)body[2];
+#pragma omp simd
+            for (int x = 0; x < nx; x++) {
+                gx[x] = b0;
+                gy[x] = b1;
+                f[x] = b2;
+            }
+        }
         for (int j = 0; j < M; j++) {
             const cp_real *restrict cj = a->c[j] + r * nx;
             const cp_r gb = (cp_r)a->g_beta[j], m = (cp_r)mean[j];
@@ -696,6 +708,17 @@ void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz)
     /* publish the means; the implied barrier also ends the call */
 #pragma omp single
     for (int j = 0; j < M; j++) a->mean[j] = mean[j];
+}
+
+void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz)
+{
+    if (a->nspecies == 0) return;
+    buoyancy_pass(a, NULL, NULL, NULL, fz);
+}
+
+void cp_ard_set_force(cp_ard *a, const double body[3], cp_real *fx, cp_real *fy, cp_real *fz)
+{
+    buoyancy_pass(a, body, fx, fy, fz);
 }
 
 /* ---- helpers ----------------------------------------------------------- */

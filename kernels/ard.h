@@ -178,6 +178,15 @@ void cp_ard_run(cp_ard *a, const cp_real *ux, const cp_real *uy,
  * Work-shared over rows, with barriers: all threads or serial. */
 void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz);
 
+/* Set the whole force field in one pass: fx = body[0], fy = body[1],
+ * fz = body[2] + the buoyancy of cp_ard_add_buoyancy (the same means, the
+ * same species order). The coupled step calls it before spreading the IB
+ * forces on top, instead of zeroing three arrays and adding the buoyancy in
+ * a second pass over fz. With no species it only sets the constant body
+ * force. Work-shared over rows, ends with a barrier: all threads or serial. */
+void cp_ard_set_force(cp_ard *a, const double body[3], cp_real *fx, cp_real *fy,
+                      cp_real *fz);
+
 /* Total amount sum_c C_j,c (dx^3 = 1), summed in a fixed order. Serial. */
 double cp_ard_total(const cp_ard *a, int j);
 

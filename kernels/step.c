@@ -281,15 +281,17 @@ void cp_coupled_step(cp_coupled *s)
 
     /* 1-2. forces and reactions at time n */
     if (do_ib || do_chem || !s->force_valid) {
-        zero_force(l);
+        /* the field = the constant body force + the buoyancy (one pass that
+         * also resets it), then the IB forces spread on top */
+        if (s->ard) cp_ard_set_force(s->ard, l->body_force, l->fx, l->fy, l->fz);
+        else zero_force(l);
+        tick(s, CP_PHASE_BUOY, &t0);
         if (s->posts) {
             if (do_ib || !s->force_valid) cp_posts_forces(s->posts);
             cp_ib_spread_vec(s->ib, s->posts->fx, s->posts->fy, s->posts->fz,
                              l->fx, l->fy, l->fz);
         }
         tick(s, CP_PHASE_IB, &t0);
-        if (s->ard) cp_ard_add_buoyancy(s->ard, l->fz);
-        tick(s, CP_PHASE_BUOY, &t0);
         if (do_chem && s->nenz > 0) enzymes(s);
         tick(s, CP_PHASE_ENZ, &t0);
     }

@@ -3,10 +3,11 @@
  * One step n -> n+1 (lattice units, dt = 1), in this order:
  *
  *  1. Force field (when IB or chemistry is due this step, else the previous
- *     field is kept): reset it to the lattice's constant body force (zero in
- *     most scenes); posts' bead forces at r^n (stretching, bending
- *     with clamp, anchor, Morse bead-bead and bead-wall) spread onto it with
- *     the delta kernel; buoyancy of C^n added.
+ *     field is kept): set to the lattice's constant body force (zero in
+ *     most scenes) plus the buoyancy of C^n, in one pass (cp_ard_set_force;
+ *     without species only the body force); then the posts' bead forces at
+ *     r^n (stretching, bending with clamp, anchor, Morse bead-bead and
+ *     bead-wall) spread on top with the delta kernel.
  *  2. Enzymes (when chemistry is due): C^n interpolated at every coated bead,
  *     Michaelis-Menten rate S r_m C/(K_M + C) per bead, spread with the same
  *     kernel as a sink of the reactant and, where modelled, a source of the
@@ -66,7 +67,9 @@ typedef struct {
     int timing;       /* 1: accumulate per-phase wall time (see t_phase)  */
 } cp_coupled_params;
 
-/* Phases timed when params.timing is set (seconds, thread 0's clock; every
+/* Phases timed when params.timing is set (CP_PHASE_BUOY: the force-field
+ * reset with the buoyancy; CP_PHASE_IB: bead forces and their spreading;
+ * seconds, thread 0's clock; every
  * phase ends with a barrier, so these are the team's times). */
 enum { CP_PHASE_IB = 0, CP_PHASE_BUOY, CP_PHASE_ENZ, CP_PHASE_LBM, CP_PHASE_FTCS,
        CP_PHASE_BEADS, CP_NPHASES };
