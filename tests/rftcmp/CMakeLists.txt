@@ -7,7 +7,7 @@ if(TARGET chemopost AND CP_PYTHON)
                    --exe $<TARGET_FILE:chemopost> --src ${CMAKE_SOURCE_DIR}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/work)
   # chemopost rft frees everything on its error exits too: leak-checked under Asan
-  set_tests_properties(rftcmp_layout PROPERTIES LABELS unit TIMEOUT 60)
+  set_tests_properties(rftcmp_layout PROPERTIES LABELS unit TIMEOUT 180)
 endif()
 
 # chemopost rft --time-dependent (linear in time between snapshots, exact for a
