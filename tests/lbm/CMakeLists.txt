@@ -3,4 +3,4 @@ cp_add_test(NAME test_lbm_poiseuille SOURCES test_lbm_poiseuille.c LABELS valida
 cp_add_test(NAME test_lbm_shearwave SOURCES test_lbm_shearwave.c LABELS validation)
 cp_add_test(NAME test_lbm_conservation SOURCES test_lbm_conservation.c LABELS validation)
 cp_add_test(NAME test_lbm_params SOURCES test_lbm_params.c LABELS unit)
-cp_add_test(NAME test_lbm_tau1 SOURCES test_lbm_tau1.c LABELS unit)
+cp_add_test(NAME test_lbm_tau1 SOURCES test_lbm_tau1.c lbm_reference.c LABELS unit)

@@ -1,7 +1,33 @@
 #include "lbm_reference.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+double ref_urand(unsigned *s)
+{
+    *s = *s * 1664525u + 1013904223u;
+    return (*s >> 8) / 16777216.0;
+}
+
+cp_lbm *ref_random_lattice(const cp_lbm_params *p, unsigned *seed)
+{
+    cp_lbm *l;
+    cp_msg m;
+    if (cp_lbm_create(&l, p, &m) != CP_OK) { printf("%s\n", m.text); exit(2); }
+    size_t n = l->ncells;
+    cp_real *rho = malloc(n * sizeof *rho), *u[3];
+    for (int a = 0; a < 3; a++) u[a] = malloc(n * sizeof(cp_real));
+    if (!rho || !u[0] || !u[1] || !u[2]) { printf("out of memory\n"); exit(2); }
+    for (size_t c = 0; c < n; c++) {
+        rho[c] = (cp_real)(1 + 0.01 * (ref_urand(seed) - 0.5));
+        for (int a = 0; a < 3; a++) u[a][c] = (cp_real)(0.02 * (ref_urand(seed) - 0.5));
+    }
+    cp_lbm_init_equilibrium(l, rho, u[0], u[1], u[2]);
+    free(rho);
+    for (int a = 0; a < 3; a++) free(u[a]);
+    return l;
+}
 
 static const int CX[19] = {0, 1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0};
 static const int CY[19] = {0, 0, 0, 1, -1, 0, 0, 1, -1, -1, 1, 0, 0, 0, 0, 1, -1, 1, -1};

@@ -19,4 +19,11 @@ typedef struct {
 void ref_create(ref_lbm *r, const cp_lbm *l);
 void ref_destroy(ref_lbm *r);
 void ref_step(ref_lbm *r);
+
+/* The tests' shared set-up: a uniform pseudo-random number in [0, 1) (LCG,
+ * the same sequence on every platform) and a lattice created from p and
+ * initialised at equilibrium with rho = 1 +- 0.005, |u_a| <= 0.01 drawn from
+ * it. Exits with status 2 if the lattice cannot be created. */
+double ref_urand(unsigned *seed);
+cp_lbm *ref_random_lattice(const cp_lbm_params *p, unsigned *seed);
 #endif

@@ -15,11 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static double urand(unsigned *s)
-{
-    *s = *s * 1664525u + 1013904223u;
-    return (*s >> 8) / 16777216.0;
-}
 
 /* a lattice with random moments and a random force field */
 static cp_lbm *make(int nx, int ny, int nz, const int per[3], cp_collision col,
@@ -32,25 +27,14 @@ static cp_lbm *make(int nx, int ny, int nz, const int per[3], cp_collision col,
     p.collision = col;
     p.tau = tau;
     p.body_force[0] = 1e-5; p.body_force[1] = -2e-5; p.body_force[2] = 3e-5;
-    cp_lbm *l;
-    cp_msg m;
-    if (cp_lbm_create(&l, &p, &m) != CP_OK) { printf("%s\n", m.text); exit(2); }
+    cp_lbm *l = ref_random_lattice(&p, &seed);
     size_t n = l->ncells;
-    cp_real *rho = malloc(n * sizeof *rho), *u[3];
-    for (int a = 0; a < 3; a++) u[a] = malloc(n * sizeof(cp_real));
-    for (size_t c = 0; c < n; c++) {
-        rho[c] = (cp_real)(1 + 0.01 * (urand(&seed) - 0.5));
-        for (int a = 0; a < 3; a++) u[a][c] = (cp_real)(0.02 * (urand(&seed) - 0.5));
-    }
-    cp_lbm_init_equilibrium(l, rho, u[0], u[1], u[2]);
-    free(rho);
-    for (int a = 0; a < 3; a++) free(u[a]);
     if (force_field) {
         l->use_force_field = 1;
         for (size_t c = 0; c < n; c++) {
-            l->fx[c] = (cp_real)(1e-4 * (urand(&seed) - 0.5));
-            l->fy[c] = (cp_real)(1e-4 * (urand(&seed) - 0.5));
-            l->fz[c] = (cp_real)(1e-4 * (urand(&seed) - 0.5));
+            l->fx[c] = (cp_real)(1e-4 * (ref_urand(&seed) - 0.5));
+            l->fy[c] = (cp_real)(1e-4 * (ref_urand(&seed) - 0.5));
+            l->fz[c] = (cp_real)(1e-4 * (ref_urand(&seed) - 0.5));
         }
     }
     return l;
