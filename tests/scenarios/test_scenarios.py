@@ -8,6 +8,9 @@
            CAT post stays upright (paper Sec. III A: "the active post remains
            upright") while the passive post near the corner is carried by the
            flow.
+  sweeps   every driver/scenarios/sweeps/*.ini passes `chemopost sweep
+           --dry-run` (exit 0): its base, sites, panels and [vary] values make
+           only cases that pass every setup check; nothing is written.
   Runs use --threads 1 (two OpenMP threads stall on a loaded machine).
 
 The upright bound. The posts are soft against this flow: the first bending
@@ -18,7 +21,8 @@ of speed u it goes ~u t. The CAT post stands on the chamber's symmetry axis,
 where the inward flow cancels; its tip may move only through the asymmetry
 the passive post brings. "Upright" is about the lateral (x, y) position of
 the tip; its height is not tested (the rising plume stretches the CAT post's
-bonds: its tip rises by ~14 um in this run, printed). Bound: the CAT tip
+bonds: its tip rose by ~14 um in this run with the first default k_s = 0.5,
+a few um with k_s = 2; printed). Bound: the CAT tip
 moves sideways less than 2 % of U t, U = the run's own mean fluid speed
 (time-averaged |u| over the fluid cells): less than a fiftieth of what an
 unbalanced flow of the mean speed would do. For contrast (so that the bound
@@ -97,16 +101,30 @@ def case_upright(a):
           f"{d_cat * 1e6:.4f} um")
 
 
+def case_sweeps(a):
+    files = sorted(glob.glob(os.path.join(a.src, "driver", "scenarios", "sweeps", "*.ini")))
+    check(len(files) >= 1, f"{len(files)} sweep files in driver/scenarios/sweeps")
+    for f in files:
+        name = os.path.basename(f)
+        out_dir = os.path.join(a.work, name[:-4])
+        rc, out, err = run(a.exe, "sweep", f, "--dry-run", "--output", out_dir, timeout=240)
+        text = out + err
+        head = next((l.strip() for l in text.splitlines() if " cases (" in l), "")
+        check(rc == 0 and head and not os.path.exists(out_dir),
+              f"{name}: sweep --dry-run (exit {rc}), every case passes setup, nothing written: "
+              f"{(head if rc == 0 else err.strip())[:300]}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--exe", required=True)
     ap.add_argument("--src", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("--duration", default="60s", help="upright: physical time (shorter under Asan)")
-    ap.add_argument("case", choices=["info", "upright"])
+    ap.add_argument("case", choices=["info", "upright", "sweeps"])
     a = ap.parse_args()
     fresh(a.work)
-    {"info": case_info, "upright": case_upright}[a.case](a)
+    {"info": case_info, "upright": case_upright, "sweeps": case_sweeps}[a.case](a)
     finish()
 
 
