@@ -20,7 +20,29 @@
  * positivity write-back of the source becomes a masked store behind a
  * kortest branch. The buoyancy loop and the 8-lane row sums vectorise too.
  * Scalar: only the two end cells of a row in the fallback path.
- */
+ * Re-checked for issue 4 (2026-12-13, gcc 12.2.0, -march=native = znver3 +
+ * AVX-512 on this Zen 5): `gcc -O3 -march=native -fopenmp -ffp-contract=off
+ * -fopt-info-vec-optimized -c kernels/ard.c` prints "loop vectorized using
+ * 64 byte vectors" for every loop of ftcs_row_reuse and ftcs_row, and
+ * `perf annotate` of `bench --kernel ard_ftcs` shows the hot loop as zmm
+ * vmovupd/vaddpd/vmulpd with one vcmpltpd + kortestb per 8 cells.
+ *
+ * Why it stays at ~40-50 % of the in-run roofline on the 256x128x128 box
+ * (issue 4 asks >= 80 %; perf/RESULTS.md "FTCS kernel (issue 4)"): not
+ * for want of vector code. In L1 the row loops cost ~2.3 cycles per cell
+ * (main loop 1.55, x-face pre-pass 0.75), i.e. ~1.5 G updates/s at 3.4 GHz,
+ * while the box runs at 0.3-0.45 G/s: the loop is starved by memory, yet it
+ * draws only ~22-24 GB/s of DRAM traffic where a plain 5-read + 1-write
+ * stream of the same arrays (bench ard_stream) draws ~45. Measured with the
+ * same code paths and found not to help (bitwise-identical variants, same
+ * session): y-block heights 1 to 128 rows, software prefetch of the next
+ * row (all hints, 1-4 rows ahead), non-temporal stores of C_new, padding
+ * the scratch against 4K aliasing, x faces recomputed in the main loop
+ * (unaligned loads: 10-40 % slower), the same with aligned loads and
+ * two-source shuffles (GCC vector extensions: no gain alone), no per-row
+ * division, no face masks. What did help on the large box: the aligned
+ * shuffle loop AND software prefetch 1 KB ahead inside it, together
+ * (ftcs_row_vext, used for fields of 4 MB and more). */
 #include "ard.h"
 
 #include <math.h>
@@ -31,6 +53,15 @@
 #endif
 
 typedef cp_real cp_r; /* arithmetic precision = storage precision */
+
+/* 1: the vector-extension row loop (GCC only; see ftcs_row_vext). */
+#ifndef CP_ARD_VEXT
+#if defined(__GNUC__) && !defined(__clang__)
+#define CP_ARD_VEXT 1
+#else
+#define CP_ARD_VEXT 0
+#endif
+#endif
 
 /* Bytes of one array's rows in a y-block of the FTCS sweep (cp_ard_step). */
 #ifndef CP_ARD_BLOCK_BYTES
@@ -254,6 +285,7 @@ cp_status cp_ard_create(cp_ard **out, const cp_ard_params *p, cp_msg *msg)
         if (by > (size_t)a->ny) by = (size_t)a->ny;
         a->block_rows = by;
         a->reuse_fluxes = 1;
+        a->prefetch = ncells * sizeof(cp_real) >= ((size_t)4 << 20);
     }
     if (ok && p->nspecies > 0) {
         int nt = 1;
@@ -436,6 +468,120 @@ ftcs_row(const cp_ard *a, const row_nb q, const cp_real *restrict C,
     }
 }
 
+
+#if CP_ARD_VEXT
+/* The FTCS row loop for fields beyond the caches (a->prefetch), in GCC
+ * vector extensions (64-byte vectors of CP_ARD_VL cp_real): every load is
+ * aligned, the x-neighbour vectors c[x-1], c[x+1], ux[x-1], ux[x+1] are
+ * built from aligned loads by one two-source shuffle each (vpermt2pd on
+ * AVX-512: seen in the disassembly), so the x faces need neither the
+ * pre-pass nor unaligned loads, and the six streams that come from memory
+ * are prefetched 1 KB ahead. Why: this loop is starved by memory, not by
+ * arithmetic (header); unaligned loads of lines still in flight and the
+ * short hardware-prefetch reach of a compute-dense loop are what the
+ * measurements point at; neither change alone helped, the two together
+ * gave 1.3-1.5x on the 256x128x128 box and 0.65x on the cached paper box,
+ * hence only for large fields (perf/RESULTS.md, issue 4). The arithmetic
+ * is that of ftcs_row_reuse operation by operation (no FMA contraction in
+ * this file), so the bits are the same; test_ard_unit compares it with the
+ * two-sided sweep (a->prefetch forced on). */
+#define CP_ARD_VL (64 / (int)sizeof(cp_real))
+typedef cp_real vr __attribute__((vector_size(64)));
+#ifdef CP_REAL_FLOAT
+typedef int vi __attribute__((vector_size(64)));
+#define CP_ARD_SHL {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}
+#define CP_ARD_SHR {15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30}
+#else
+typedef long long vi __attribute__((vector_size(64)));
+#define CP_ARD_SHL {1, 2, 3, 4, 5, 6, 7, 8}
+#define CP_ARD_SHR {7, 8, 9, 10, 11, 12, 13, 14}
+#endif
+
+static inline int aligned64(const void *p) { return ((size_t)p & 63) == 0; }
+
+/* Whole aligned vectors, and a row before and after (read as the x-1 / x+1
+ * neighbours of the end lanes, whose results are then replaced). */
+static inline int vrow_ok(const cp_ard *a, const row_nb q, const cp_real *c,
+                          const cp_real *out, const cp_real *src,
+                          const cp_real *ux, const cp_real *uy,
+                          const cp_real *uyn, const cp_real *uz,
+                          const cp_real *uzt)
+{
+    return a->nx % CP_ARD_VL == 0 && q.self > 0 &&
+           q.self + (size_t)a->nx < a->ncells && aligned64(c) &&
+           aligned64(out) && (!src || aligned64(src)) && aligned64(ux) &&
+           aligned64(uy) && aligned64(uyn) && aligned64(uz) && aligned64(uzt);
+}
+
+static inline __attribute__((always_inline)) vr
+vflux(const vr ca, const vr cb, const vr ua, const vr ub, const cp_r D)
+{
+    const vr dif = D * (cb - ca);
+    return (cp_r)0.25 * (ua + ub) * (ca + cb) - dif;
+}
+
+static inline __attribute__((always_inline)) void
+ftcs_row_vext(const cp_ard *a, const row_nb q, const cp_real *restrict c,
+              const cp_real *restrict cn, const cp_real *restrict ct,
+              cp_real *restrict out, cp_real *restrict src,
+              const cp_real *restrict ux, const cp_real *restrict uy,
+              const cp_real *restrict uyn, const cp_real *restrict uz,
+              const cp_real *restrict uzt, const cp_r D, const int hs,
+              cp_real *restrict fnb, cp_real *restrict ftb)
+{
+    const int nx = a->nx, l = nx - 1, VL = CP_ARD_VL;
+    const int PF = 1024 / (int)sizeof(cp_real);
+    const cp_r dt = (cp_r)a->dt, inv_dt = (cp_r)(1.0 / a->dt);
+    const cp_r ms = q.ms, mn = q.mn, mb = q.mb, mt = q.mt;
+    const vi shl = CP_ARD_SHL, shr = CP_ARD_SHR;
+    /* the one periodic x face (wall: 0), for lanes x = 0 and x = nx - 1 */
+    cp_r fx0 = 0;
+    if (a->periodic[0]) fx0 = face_flux(c[l], c[0], ux[l], ux[0], D, 1);
+    vr cp = *(const vr *)(c - VL), cc = *(const vr *)c;
+    vr up = *(const vr *)(ux - VL), uc = *(const vr *)ux;
+    for (int x = 0; x < nx; x += VL) {
+        /* the streams that come from memory, 1 KB ahead (a prefetch
+         * past the end of an array is harmless: it never faults) */
+        __builtin_prefetch(ct + x + PF, 0, 3);
+        __builtin_prefetch(uzt + x + PF, 0, 3);
+        __builtin_prefetch(ux + x + PF, 0, 3);
+        __builtin_prefetch(uyn + x + PF, 0, 3);
+        if (hs) __builtin_prefetch(src + x + PF, 1, 3);
+        __builtin_prefetch(out + x + PF, 1, 3);
+        const vr cnx = *(const vr *)(c + x + VL), unx = *(const vr *)(ux + x + VL);
+        const vr cw = __builtin_shuffle(cp, cc, shr), ce = __builtin_shuffle(cc, cnx, shl);
+        const vr uw = __builtin_shuffle(up, uc, shr), ue = __builtin_shuffle(uc, unx, shl);
+        vr fw = vflux(cw, cc, uw, uc, D), fe = vflux(cc, ce, uc, ue, D);
+        if (x == 0) fw[0] = fx0;
+        if (x + VL == nx) fe[VL - 1] = fx0;
+        const vr fn = vflux(cc, *(const vr *)(cn + x), *(const vr *)(uy + x),
+                            *(const vr *)(uyn + x), D);
+        const vr ft = vflux(cc, *(const vr *)(ct + x), *(const vr *)(uz + x),
+                            *(const vr *)(uzt + x), D);
+        vr fs, fb; /* scratch rows need not be aligned */
+        memcpy(&fs, fnb + x, sizeof fs);
+        memcpy(&fb, ftb + x, sizeof fb);
+        const vr div = (fw - fe) + (fs * ms - fn * mn) + (fb * mb - ft * mt);
+        memcpy(fnb + x, &fn, sizeof fn);
+        memcpy(ftb + x, &ft, sizeof ft);
+        const vr ctr = cc + dt * div;
+        vr cnew = ctr;
+        if (hs) cnew = ctr + dt * *(const vr *)(src + x);
+        const vi neg = cnew < 0;
+        /* cnew < 0 ? 0 : cnew, bit for bit (+0 is all zero bits) */
+        *(vr *)(out + x) = (vr)((vi)cnew & ~neg);
+        if (hs) {
+            int any = 0;
+            for (int k = 0; k < VL; k++) any |= neg[k] != 0;
+            if (any)
+                for (int k = 0; k < VL; k++)
+                    if (neg[k]) src[x + k] = -ctr[k] * inv_dt; /* positivity limit */
+        }
+        cp = cc; cc = cnx; up = uc; uc = unx;
+    }
+}
+#endif
+
 /* The same row update with every face flux computed once. fxb (nx + 1):
  * x-face fluxes of this row, face k between cells k-1 and k (0 at walls).
  * fnb (nx): on entry the south-face fluxes if have_s (the north fluxes the
@@ -483,6 +629,13 @@ ftcs_row_reuse(const cp_ard *a, const row_nb q, const cp_real *restrict C,
             ftb[x] = hu ? face_flux(cb[x], c[x], uzb[x], uz[x], D, 1)
                         : face_flux(cb[x], c[x], 0, 0, D, 0);
     }
+#if CP_ARD_VEXT
+    if (hu && a->prefetch && vrow_ok(a, q, c, out, src, ux, uy, uyn, uz, uzt)) {
+        ftcs_row_vext(a, q, c, cn, ct, out, src, ux, uy, uyn, uz, uzt, D, hs,
+                      fnb, ftb);
+        return;
+    }
+#endif
     /* x faces; the end faces are walls (0) or the one periodic face */
 #pragma omp simd
     for (int k = 1; k < nx; k++)

@@ -84,6 +84,9 @@ typedef struct cp_ard {
     size_t scratch_stride;
     size_t block_rows;    /* rows per y-block of the sweep                  */
     int reuse_fluxes;     /* 1 (default): use the scratch                   */
+    int prefetch;         /* 1: fields beyond the caches (>= 4 MB each): the
+                           * aligned vector row loop with software prefetch
+                           * (ard.c, ftcs_row_vext); same bits either way   */
     double mean[CP_ARD_MAX_SPECIES]; /* <C_j> used by the last buoyancy call */
     long step;            /* FTCS steps taken                               */
 } cp_ard;

@@ -146,14 +146,14 @@ static void errors(void)
 }
 
 /* 1 vs 2 threads: FTCS (advection, diffusion, limited sinks) + buoyancy */
-static void threads(const char *what, int nx, int ny, int nz, const int per[3])
+static void threads(const char *what, int nx, int ny, int nz, const int per[3], int vext)
 {
     size_t n = (size_t)nx * ny * nz;
     cp_real *init = malloc(n * sizeof *init), *u[3], *src = malloc(n * sizeof *src);
     unsigned s = 1234u;
     for (size_t c = 0; c < n; c++) init[c] = (cp_real)(0.5 + urand(&s));
     for (int k = 0; k < 3; k++) {
-        u[k] = malloc(n * sizeof(cp_real));
+        u[k] = cp_alloc(n * sizeof(cp_real)); /* 64-byte aligned, as the LBM's */
         for (size_t c = 0; c < n; c++) u[k][c] = (cp_real)(0.04 * (urand(&s) - 0.5));
     }
     for (size_t c = 0; c < n; c++) src[c] = (cp_real)(urand(&s) < 0.05 ? -3.0 : 0.01 * urand(&s));
@@ -161,6 +161,7 @@ static void threads(const char *what, int nx, int ny, int nz, const int per[3])
     cp_real *fz[2];
     for (int t = 0; t < 2; t++) {
         a[t] = make(nx, ny, nz, per, 2, 1, init, 1.0);
+        a[t]->prefetch = vext; /* the large-field vector loop on both sides */
         fz[t] = calloc(n, sizeof(cp_real));
         omp_set_num_threads(t + 1);
 #pragma omp parallel
@@ -185,8 +186,8 @@ static void threads(const char *what, int nx, int ny, int nz, const int per[3])
         same &= memcmp(&a[0]->mean[j], &a[1]->mean[j], sizeof(double)) == 0;
     }
     same &= memcmp(fz[0], fz[1], n * sizeof(cp_real)) == 0;
-    cp_check(same, "%s: C, applied sources, means and fz after 40 steps bitwise equal "
-                   "for 1 and 2 threads", what);
+    cp_check(same, "%s%s: C, applied sources, means and fz after 40 steps bitwise equal "
+                   "for 1 and 2 threads", what, vext ? " (large-field vector loop)" : "");
     double t0 = cp_ard_total(a[1], 0);
     cp_check(a[1]->mean[0] == t0 / (double)n,
              "%s: buoyancy mean equals cp_ard_total/ncells bitwise", what);
@@ -194,7 +195,7 @@ static void threads(const char *what, int nx, int ny, int nz, const int per[3])
         cp_ard_destroy(&a[t]);
         free(fz[t]);
     }
-    for (int k = 0; k < 3; k++) free(u[k]);
+    for (int k = 0; k < 3; k++) cp_free(u[k]);
     free(init);
     free(src);
 }
@@ -203,14 +204,14 @@ static void threads(const char *what, int nx, int ny, int nz, const int per[3])
  * six of its face fluxes): bitwise equal, for 1 and 2 threads, with blocks
  * smaller than ny (a 300-wide row gives 20-row blocks in double). */
 static void reuse_equivalence(const char *what, int nx, int ny, int nz, const int per[3],
-                              int threads)
+                              int threads, int vext)
 {
     size_t n = (size_t)nx * ny * nz;
     cp_real *init = malloc(n * sizeof *init), *u[3];
     unsigned s = 777u;
     for (size_t c = 0; c < n; c++) init[c] = (cp_real)(0.5 + urand(&s));
     for (int k = 0; k < 3; k++) {
-        u[k] = malloc(n * sizeof(cp_real));
+        u[k] = cp_alloc(n * sizeof(cp_real)); /* 64-byte aligned, as the LBM's */
         for (size_t c = 0; c < n; c++) u[k][c] = (cp_real)(0.04 * (urand(&s) - 0.5));
     }
     cp_ard *a[2];
@@ -218,6 +219,9 @@ static void reuse_equivalence(const char *what, int nx, int ny, int nz, const in
     for (int t = 0; t < 2; t++) {
         a[t] = make(nx, ny, nz, per, 2, 1, init, 1.0);
         a[t]->reuse_fluxes = t == 0;
+        /* the large-field row loop (ftcs_row_vext) on the flux-reuse side:
+         * used where nx is a whole number of 64-byte vectors */
+        a[t]->prefetch = t == 0 && vext;
         for (int step = 0; step < 10; step++) {
             for (size_t c = 0; c < n; c++) a[t]->src[0][c] = (cp_real)(c % 17 == 0 ? -2.0 : 0.001);
             for (size_t c = 0; c < n; c++) a[t]->src[1][c] = 0;
@@ -231,10 +235,11 @@ static void reuse_equivalence(const char *what, int nx, int ny, int nz, const in
         same &= memcmp(a[0]->c[j], a[1]->c[j], n * sizeof(cp_real)) == 0;
         same &= memcmp(a[0]->src[j], a[1]->src[j], n * sizeof(cp_real)) == 0;
     }
-    cp_check(same, "%s, %d thread(s): flux-reuse sweep (block %zu rows) bitwise equal to "
-                   "the recompute-both-sides sweep", what, threads, a[0]->block_rows);
+    cp_check(same, "%s, %d thread(s)%s: flux-reuse sweep (block %zu rows) bitwise equal to "
+                   "the recompute-both-sides sweep", what, threads,
+             vext ? ", large-field vector loop" : "", a[0]->block_rows);
     for (int t = 0; t < 2; t++) cp_ard_destroy(&a[t]);
-    for (int k = 0; k < 3; k++) free(u[k]);
+    for (int k = 0; k < 3; k++) cp_free(u[k]);
     free(init);
 }
 
@@ -282,15 +287,23 @@ int main(void)
     positivity();
     errors();
     const int walls[3] = {0, 0, 0}, per[3] = {1, 1, 1}, mixed[3] = {1, 0, 1};
-    threads("paper box 40x40x10, walls", 40, 40, 10, walls);
-    threads("17x13x11, periodic", 17, 13, 11, per);
-    threads("9x2x3, periodic x z, walls y", 9, 2, 3, mixed);
-    threads("1x5x4, periodic x z (one cell in x)", 1, 5, 4, mixed);
+    threads("paper box 40x40x10, walls", 40, 40, 10, walls, 0);
+    threads("17x13x11, periodic", 17, 13, 11, per, 0);
+    threads("9x2x3, periodic x z, walls y", 9, 2, 3, mixed, 0);
+    threads("1x5x4, periodic x z (one cell in x)", 1, 5, 4, mixed, 0);
+    threads("64x24x10, walls", 64, 24, 10, walls, 1);
+    threads("32x16x8, periodic x z, walls y", 32, 16, 8, mixed, 1);
     for (int th = 1; th <= 2; th++) {
-        reuse_equivalence("300x45x7 walls", 300, 45, 7, walls, th);
-        reuse_equivalence("300x41x6 periodic", 300, 41, 6, per, th);
-        reuse_equivalence("40x40x10 periodic x z, walls y", 40, 40, 10, mixed, th);
-        reuse_equivalence("1x3x5 periodic x z", 1, 3, 5, mixed, th);
+        for (int v = 0; v <= 1; v++) {
+            reuse_equivalence("300x45x7 walls", 300, 45, 7, walls, th, v);
+            reuse_equivalence("300x41x6 periodic", 300, 41, 6, per, th, v);
+            reuse_equivalence("40x40x10 periodic x z, walls y", 40, 40, 10, mixed, th, v);
+            reuse_equivalence("1x3x5 periodic x z", 1, 3, 5, mixed, th, v);
+            /* whole 64-byte vectors in double and float: the vector loop runs */
+            reuse_equivalence("320x40x9 walls", 320, 40, 9, walls, th, v);
+            reuse_equivalence("64x21x6 periodic", 64, 21, 6, per, th, v);
+            reuse_equivalence("32x13x7 periodic x z, walls y", 32, 13, 7, mixed, th, v);
+        }
     }
     buoyancy_sign();
     empty();
