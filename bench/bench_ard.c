@@ -9,6 +9,14 @@
  *               per cell for both: (24 + 16 + 24) / 2 = 32 B/update.
  *   ard_buoy    cp_ard_add_buoyancy, M = 1: row sums (read C) then
  *               fz += ... (read C, read and write fz): 32 B per cell.
+ *   ard_stream  not a kernel: the ceiling of ard_ftcs's access pattern, the
+ *               same five reads (C, src, ux, uy, uz) and one write (C_new)
+ *               of the same arrays and row partition as one unit-stride
+ *               loop with no stencil (48 B per cell in double, 24 in
+ *               float). ard_ftcs / ard_stream in the same run is how far
+ *               the FTCS loop is from streaming its own bytes; ard_stream
+ *               against the in-place 19-array baseline is how far this
+ *               5-read + 1-write pattern is from that baseline.
  * The velocity and force arrays are first-touched with the kernels' row
  * partition, as the LBM does for its own.
  */
@@ -110,6 +118,29 @@ static void run_buoy(void *state, long iters)
     }
 }
 
+/* ard_stream: out = C + 0.1 (src + ux + uy + uz), the kernels' row partition */
+static void run_stream(void *state, long iters)
+{
+    ard_state *st = state;
+    cp_ard *a = st->a;
+#pragma omp parallel
+    {
+        size_t r0, r1;
+        cp_team_rows(a->nrows, &r0, &r1);
+        const size_t c0 = r0 * (size_t)a->nx, c1 = r1 * (size_t)a->nx;
+        for (long i = 0; i < iters; i++) {
+            const cp_real *restrict c = a->c[0], *restrict s = a->src[0];
+            const cp_real *restrict ux = st->u[0], *restrict uy = st->u[1],
+                                    *restrict uz = st->u[2];
+            cp_real *restrict o = a->c_next[0];
+#pragma omp simd
+            for (size_t k = c0; k < c1; k++)
+                o[k] = c[k] + (cp_real)0.1 * (s[k] + ux[k] + uy[k] + uz[k]);
+#pragma omp barrier
+        }
+    }
+}
+
 static double work_ftcs(void *state)
 {
     ard_state *st = state;
@@ -181,3 +212,16 @@ static cp_bench_case ard_buoy = {
     .teardown = teardown,
 };
 CP_BENCH_REGISTER(ard_buoy)
+
+static cp_bench_case ard_stream = {
+    .name = "ard_stream",
+    .what = "ceiling of ard_ftcs's access pattern: 5 reads + 1 write, no stencil",
+    .unit = "cell",
+    .sizes = "40x40x10,256x128x128",
+    .setup = setup_1,
+    .run = run_stream,
+    .work_per_iter = work_ftcs,
+    .bytes_per_work = bytes_ftcs,
+    .teardown = teardown,
+};
+CP_BENCH_REGISTER(ard_stream)
