@@ -27,9 +27,10 @@
  * `perf annotate` of `bench --kernel ard_ftcs` shows the hot loop as zmm
  * vmovupd/vaddpd/vmulpd with one vcmpltpd + kortestb per 8 cells.
  *
- * Why it stays at ~40-50 % of the in-run roofline on the 256x128x128 box
- * (issue 4 asks >= 80 %; perf/RESULTS.md "FTCS kernel (issue 4)"): not
- * for want of vector code. In L1 the row loops cost ~2.3 cycles per cell
+ * Why it stays near half of the in-run roofline on the 256x128x128 box
+ * (issue 4 asks >= 80 %; ~46 % before ftcs_row_vext, ~52-56 % with it, by
+ * CPU time; perf/RESULTS.md "FTCS kernel, rewritten for large fields
+ * (issue 4)"): not for want of vector code. In L1 the row loops cost ~2.3 cycles per cell
  * (main loop 1.55, x-face pre-pass 0.75), i.e. ~1.5 G updates/s at 3.4 GHz,
  * while the box runs at 0.3-0.45 G/s: the loop is starved by memory, yet it
  * draws only ~22-24 GB/s of DRAM traffic where a plain 5-read + 1-write
