@@ -694,8 +694,9 @@ static int cmd_run(int argc, char **argv)
         }
         if (cp_output_lost_snapshots(r.out) > 0)
             fprintf(stderr, "chemopost: warning: %ld snapshot(s) of the checkpoint could not be "
-                    "read back from '%s' (lost in a crash) and are left out; the run continues\n",
-                    cp_output_lost_snapshots(r.out), h5path);
+                    "read back from '%s' (file missing or unreadable) and are left out of '%s'; "
+                    "the run continues\n",
+                    cp_output_lost_snapshots(r.out), cp_output_snapshot_dir(r.out), h5path);
     } else {
         st = cp_output_create(&r.out, h5path, &info, &m);
         if (st == CP_OK) st = cp_output_define_timeseries(r.out, r.cols, r.ncols, &m);

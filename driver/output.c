@@ -4,6 +4,7 @@
  * message names the file, the operation and HDF5's innermost reason. */
 #include "output.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
@@ -23,6 +24,10 @@
 
 struct cp_output {
     char path[PATH_MAX_], xmf[PATH_MAX_ + 8], h5name[PATH_MAX_];
+    /* the snapshot files: folder PREFIX.fields next to the run file (snapdir) and
+     * its name relative to the run file's folder (snapname), used by the
+     * external links /fields/NNNNNN and by the XDMF index */
+    char snapdir[PATH_MAX_ + 8], snapname[PATH_MAX_ + 8];
     hid_t file;
     int n[3];
     double dx, origin[3];
@@ -47,7 +52,9 @@ struct cp_output {
     long lost; /* snapshots of the checkpoint unreadable at a restart */
 };
 
-static cp_status publish(cp_output *o, cp_msg *msg);
+static cp_status publish(cp_output *o, long keep, cp_msg *msg);
+static int fsync_path(const char *path);
+static void prune_snapshots(const cp_output *o, long keep);
 
 /* ---- HDF5 errors -> cp_status ---------------------------------------------- */
 typedef struct {
@@ -386,6 +393,16 @@ static void xmf_path(const char *path, char *out, size_t n)
     else snprintf(out, n, "%s.xmf", path);
 }
 
+/* the snapshot folder: PREFIX.fields for PREFIX.h5 (or PREFIX.hdf5), else path + ".fields" */
+static void snap_dir_path(const char *path, char *out, size_t n)
+{
+    size_t L = strlen(path);
+    if (L > 3 && strcmp(path + L - 3, ".h5") == 0) snprintf(out, n, "%.*s.fields", (int)(L - 3), path);
+    else if (L > 5 && strcmp(path + L - 5, ".hdf5") == 0)
+        snprintf(out, n, "%.*s.fields", (int)(L - 5), path);
+    else snprintf(out, n, "%s.fields", path);
+}
+
 static cp_status write_xmf(cp_output *o, cp_msg *msg);
 
 /* A new output object for path: names, geometry and the posts of in (their
@@ -401,6 +418,9 @@ static cp_status output_new(const char *path, const cp_output_info *in, cp_outpu
     xmf_path(path, o->xmf, sizeof o->xmf);
     const char *base = strrchr(path, '/');
     snprintf(o->h5name, sizeof o->h5name, "%s", base ? base + 1 : path);
+    snap_dir_path(path, o->snapdir, sizeof o->snapdir);
+    base = strrchr(o->snapdir, '/');
+    snprintf(o->snapname, sizeof o->snapname, "%s", base ? base + 1 : o->snapdir);
     memcpy(o->n, in->n, sizeof o->n);
     memcpy(o->origin, in->origin, sizeof o->origin);
     o->dx = in->dx;
@@ -524,7 +544,7 @@ cp_status cp_output_append_row(cp_output *o, const double *values, cp_msg *msg)
                 "appending a time-series row");
     o->rows++;
     CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
-    return publish(o, msg);
+    return publish(o, o->snaps, msg);
 }
 
 cp_status cp_output_write_beads(cp_output *o, long step, double time, const double *pos,
@@ -548,7 +568,7 @@ cp_status cp_output_flush(cp_output *o, cp_msg *msg)
 {
     if (!o) return cp_fail(msg, CP_ERR_STATE, "output: NULL");
     CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
-    return publish(o, msg);
+    return publish(o, o->snaps, msg);
 }
 
 long cp_output_rows(const cp_output *o) { return o ? o->rows : 0; }
@@ -556,6 +576,7 @@ long cp_output_snapshots(const cp_output *o) { return o ? o->snaps : 0; }
 long cp_output_frames(const cp_output *o) { return o ? o->frames : 0; }
 long cp_output_lost_snapshots(const cp_output *o) { return o ? o->lost : 0; }
 const char *cp_output_xdmf_path(const cp_output *o) { return o ? o->xmf : NULL; }
+const char *cp_output_snapshot_dir(const cp_output *o) { return o ? o->snapdir : NULL; }
 
 /* ---- snapshots and XDMF ------------------------------------------------------ */
 /* growable string */
@@ -630,11 +651,13 @@ static cp_status write_xmf(cp_output *o, cp_msg *msg)
 }
 
 /* the XDMF grid of snapshot idx */
-static char *snap_xml(const cp_output *o, long idx, double time, const cp_output_field *f, int nf)
+static char *snap_xml(const cp_output *o, long idx, double time, const cp_output_field *f, int nf,
+                      const char *file_ref)
 {
     sbuf b = {0};
-    char e1[256], e2[PATH_MAX_ * 2];
+    char e1[256], e2[PATH_MAX_ * 2], e3[PATH_MAX_ * 2];
     const char *h5 = xesc(o->h5name, e2, sizeof e2);
+    const char *sd = xesc(file_ref, e3, sizeof e3); /* the fields and beads: the snapshot's file */
     int nx = o->n[0], ny = o->n[1], nz = o->n[2];
     sb_printf(&b, "   <Grid Name=\"snapshot_%06ld\" GridType=\"Collection\" "
                   "CollectionType=\"Spatial\">\n    <Time Value=\"%.17g\"/>\n", idx, time);
@@ -654,12 +677,12 @@ static char *snap_xml(const cp_output *o, long idx, double time, const cp_output
             sb_printf(&b, "     <Attribute Name=\"%s\" AttributeType=\"Vector\" Center=\"Node\">\n"
                           "      <DataItem Dimensions=\"%d %d %d 3\" NumberType=\"Float\" "
                           "Precision=\"%d\" Format=\"HDF\">%s:/fields/%06ld/%s</DataItem>\n"
-                          "     </Attribute>\n", nm, nz, ny, nx, prec, h5, idx, nm);
+                          "     </Attribute>\n", nm, nz, ny, nx, prec, sd, idx, nm);
         else
             sb_printf(&b, "     <Attribute Name=\"%s\" AttributeType=\"Scalar\" Center=\"Node\">\n"
                           "      <DataItem Dimensions=\"%d %d %d\" NumberType=\"Float\" "
                           "Precision=\"%d\" Format=\"HDF\">%s:/fields/%06ld/%s</DataItem>\n"
-                          "     </Attribute>\n", nm, nz, ny, nx, prec, h5, idx, nm);
+                          "     </Attribute>\n", nm, nz, ny, nx, prec, sd, idx, nm);
     }
     sb_printf(&b, "    </Grid>\n");
     for (int p = 0, off = 0; p < o->n_posts; off += o->beads[p], p++) {
@@ -683,7 +706,7 @@ static char *snap_xml(const cp_output *o, long idx, double time, const cp_output
                       "       <DataItem Dimensions=\"%d\" NumberType=\"Float\" Precision=\"8\" "
                       "Format=\"HDF\">%s:/particles/posts/radius</DataItem>\n"
                       "      </DataItem>\n     </Attribute>\n    </Grid>\n",
-                  xesc(o->post_names[p], e1, sizeof e1), nb, nb, off, nb, o->n_beads, h5, idx,
+                  xesc(o->post_names[p], e1, sizeof e1), nb, nb, off, nb, o->n_beads, sd, idx,
                   nb, off, nb, o->n_beads, h5);
     }
     sb_printf(&b, "   </Grid>\n");
@@ -694,37 +717,26 @@ static char *snap_xml(const cp_output *o, long idx, double time, const cp_output
     return b.s;
 }
 
-cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_output_field *f,
-                             int nf, const double *bead_pos, cp_msg *msg)
+/* ---- snapshot files ----------------------------------------------------------
+ * Snapshot k is a file of its own, PREFIX.fields/NNNNNN.h5, holding the group
+ * /fields/NNNNNN (the names of the run file, so a reader may open either); the
+ * run file's /fields/NNNNNN is an external link to it. The file is written as
+ * NNNNNN.h5.tmp, closed, fsynced, renamed and the folder fsynced, and never
+ * written again: a kill leaves it complete or absent (a .tmp at most), which
+ * HDF5 cannot promise for groups inside one file (a SIGKILL can tear a
+ * multi-page metadata write, driver/README.md crash consistency). */
+
+/* write the group /fields/NNNNNN of one snapshot into file fh */
+static herr_t snap_contents(const cp_output *o, hid_t fh, long idx, long step, double time,
+                            const cp_output_field *f, int nf, const double *bead_pos, int *oom)
 {
-    if (!o) return cp_fail(msg, CP_ERR_STATE, "output: NULL");
-    if (o->n_posts > 0 && !bead_pos)
-        return cp_fail(msg, CP_ERR_PARAM, "output: snapshot needs the bead positions");
-    for (int i = 0; i < nf; i++) {
-        const char *nm = f[i].name;
-        if (!nm || !nm[0] || strchr(nm, '/') || strcmp(nm, "bead_position") == 0 ||
-            (f[i].ncomp != 1 && f[i].ncomp != 3) || !f[i].data[0] ||
-            (f[i].ncomp == 3 && (!f[i].data[1] || !f[i].data[2])))
-            return cp_fail(msg, CP_ERR_PARAM,
-                           "output: snapshot field %d ('%s') needs a name without '/', ncomp 1 "
-                           "or 3 and that many arrays", i, nm ? nm : "(null)");
-    }
-    if (o->snaps == o->cap_snaps) {
-        long cap = o->cap_snaps ? 2 * o->cap_snaps : 64;
-        char **p = realloc(o->snap_xml, (size_t)cap * sizeof *p);
-        if (!p) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
-        o->snap_xml = p;
-        o->cap_snaps = cap;
-    }
-    char name[64];
-    hid_t F = H5Lexists(o->file, "fields", H5P_DEFAULT) > 0
-                  ? H5Gopen2(o->file, "fields", H5P_DEFAULT)
-                  : H5Gcreate2(o->file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    CP_H5(F, "creating /fields");
-    snprintf(name, sizeof name, "%06ld", o->snaps);
-    hid_t g = H5Gcreate2(F, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    H5Gclose(F);
-    CP_H5(g, "creating a snapshot group");
+    char name[32];
+    snprintf(name, sizeof name, "%06ld", idx);
+    if (attr_str(fh, "run_file", o->h5name) < 0 || attr_i64(fh, "snapshot", idx) < 0) return -1;
+    hid_t F = H5Gcreate2(fh, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t g = F < 0 ? -1 : H5Gcreate2(F, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (F >= 0) H5Gclose(F);
+    if (g < 0) return -1;
     herr_t e = attr_f64(g, "time", time);
     if (e >= 0) e = attr_str(g, "time_unit", "s");
     if (e >= 0) e = attr_i64(g, "step", step);
@@ -741,9 +753,9 @@ cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_outp
             /* interleave the three component arrays into [nz][ny][nx][3] */
             char *buf = malloc(3 * nc * es);
             if (!buf) {
-                H5Gclose(g);
-                return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory for field '%s'",
-                               f[i].name);
+                *oom = i + 1;
+                e = -1;
+                break;
             }
             for (int c = 0; c < 3; c++) {
                 const char *src = f[i].data[c];
@@ -768,19 +780,146 @@ cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_outp
         }
     }
     H5Gclose(g);
-    if (e >= 0 && H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) e = -1;
-    if (e < 0) {
-        /* (disk full, say) the reason first, then try to unlink the snapshot in
-         * flight so that the file lists whole snapshots only; its space is lost */
-        cp_status s = h5_fail(msg, o->path, "writing a snapshot");
-        char full[80];
-        snprintf(full, sizeof full, "fields/%s", name);
+    return e;
+}
+
+static void snap_file_path(const cp_output *o, long idx, char *out, size_t n)
+{
+    snprintf(out, n, "%s/%06ld.h5", o->snapdir, idx);
+}
+
+/* Snapshot idx as the file PREFIX.fields/NNNNNN.h5, atomically (see above).
+ * On failure nothing of it is left: the .tmp is unlinked. */
+static cp_status write_snap_file(cp_output *o, long idx, long step, double time,
+                                 const cp_output_field *f, int nf, const double *bead_pos,
+                                 cp_msg *msg)
+{
+    char fin[PATH_MAX_ + 32], tmp[PATH_MAX_ + 40], what[PATH_MAX_ + 80];
+    snap_file_path(o, idx, fin, sizeof fin);
+    snprintf(tmp, sizeof tmp, "%s.tmp", fin);
+    if (mkdir(o->snapdir, 0777) == 0) {
+        char dir[PATH_MAX_];
+        dir_of(o->path, dir, sizeof dir); /* the folder of the run file and of PREFIX.fields */
+        fsync_path(dir); /* the new folder's entry; some file systems refuse fsync on folders */
+    } else if (errno != EEXIST) {
+        return cp_fail(msg, CP_ERR_IO, "run file '%s': cannot create the snapshot folder '%s': %s",
+                       o->path, o->snapdir, strerror(errno));
+    }
+    struct stat st;
+    if (stat(o->snapdir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return cp_fail(msg, CP_ERR_IO, "run file '%s': the snapshot folder '%s' is not a folder",
+                       o->path, o->snapdir);
+    hid_t fapl = file_access(0);
+    H5Pset_fclose_degree(fapl, H5F_CLOSE_SEMI); /* H5Fclose fails if an object stayed open */
+    hid_t fh = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    snprintf(what, sizeof what, "writing snapshot file '%s'", tmp);
+    if (fh < 0) return h5_fail(msg, o->path, what);
+    int oom = 0;
+    herr_t e = snap_contents(o, fh, idx, step, time, f, nf, bead_pos, &oom);
+    if (e >= 0 && H5Fflush(fh, H5F_SCOPE_LOCAL) < 0) e = -1;
+    cp_status s = CP_OK;
+    if (oom) s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory for field '%s'", f[oom - 1].name);
+    else if (e < 0) s = h5_fail(msg, o->path, what);
+    if (H5Fclose(fh) < 0 && s == CP_OK) s = h5_fail(msg, o->path, what);
+    H5Eclear2(H5E_DEFAULT);
+    if (s == CP_OK) {
+        int err = fsync_path(tmp);
+        if (err) s = cp_fail(msg, CP_ERR_IO, "run file '%s': syncing snapshot file '%s' failed: %s",
+                             o->path, tmp, strerror(err));
+    }
+    if (s == CP_OK && rename(tmp, fin) != 0)
+        s = cp_fail(msg, CP_ERR_IO, "run file '%s': renaming snapshot file '%s' to '%s' failed: %s",
+                    o->path, tmp, fin, strerror(errno));
+    if (s != CP_OK) {
+        unlink(tmp); /* (disk full, say) no partial snapshot file is left */
+        return s;
+    }
+    fsync_path(o->snapdir); /* the rename; some file systems refuse fsync on folders */
+    return CP_OK;
+}
+
+/* Remove the snapshot files numbered >= keep and any NNNNNN.h5.tmp from the
+ * folder: those of a run that was replaced (create) or of the part of a run
+ * after its checkpoint (reopen). Other files are left alone; a failed unlink
+ * only leaves a file no link and no XDMF entry refers to. */
+static void prune_snapshots(const cp_output *o, long keep)
+{
+    DIR *d = opendir(o->snapdir);
+    if (!d) return;
+    int removed = 0;
+    for (struct dirent *e; (e = readdir(d));) {
+        const char *nm = e->d_name;
+        int digits = 0;
+        while (digits < 6 && nm[digits] >= '0' && nm[digits] <= '9') digits++;
+        if (digits != 6) continue;
+        int tmp = strcmp(nm + 6, ".h5.tmp") == 0;
+        if (!tmp && strcmp(nm + 6, ".h5") != 0) continue;
+        if (!tmp && strtol(nm, NULL, 10) < keep) continue;
+        char p[PATH_MAX_ + 300];
+        snprintf(p, sizeof p, "%s/%s", o->snapdir, nm);
+        if (unlink(p) == 0) removed = 1;
+    }
+    closedir(d);
+    if (removed) fsync_path(o->snapdir);
+}
+
+/* the external link /fields/NNNNNN -> PREFIX.fields/NNNNNN.h5:/fields/NNNNNN in
+ * file (relative: the run file and its folder move together) */
+static herr_t snap_link(const cp_output *o, hid_t file, long idx)
+{
+    char name[32], target[PATH_MAX_ + 32], obj[48];
+    snprintf(name, sizeof name, "%06ld", idx);
+    snprintf(target, sizeof target, "%s/%06ld.h5", o->snapname, idx);
+    snprintf(obj, sizeof obj, "/fields/%06ld", idx);
+    hid_t F = H5Lexists(file, "fields", H5P_DEFAULT) > 0
+                  ? H5Gopen2(file, "fields", H5P_DEFAULT)
+                  : H5Gcreate2(file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (F < 0) return -1;
+    herr_t e = H5Lcreate_external(target, obj, F, name, H5P_DEFAULT, H5P_DEFAULT);
+    H5Gclose(F);
+    return e;
+}
+
+cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_output_field *f,
+                             int nf, const double *bead_pos, cp_msg *msg)
+{
+    if (!o) return cp_fail(msg, CP_ERR_STATE, "output: NULL");
+    if (o->n_posts > 0 && !bead_pos)
+        return cp_fail(msg, CP_ERR_PARAM, "output: snapshot needs the bead positions");
+    for (int i = 0; i < nf; i++) {
+        const char *nm = f[i].name;
+        if (!nm || !nm[0] || strchr(nm, '/') || strcmp(nm, "bead_position") == 0 ||
+            (f[i].ncomp != 1 && f[i].ncomp != 3) || !f[i].data[0] ||
+            (f[i].ncomp == 3 && (!f[i].data[1] || !f[i].data[2])))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "output: snapshot field %d ('%s') needs a name without '/', ncomp 1 "
+                           "or 3 and that many arrays", i, nm ? nm : "(null)");
+    }
+    if (o->snaps == o->cap_snaps) {
+        long cap = o->cap_snaps ? 2 * o->cap_snaps : 64;
+        char **p = realloc(o->snap_xml, (size_t)cap * sizeof *p);
+        if (!p) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
+        o->snap_xml = p;
+        o->cap_snaps = cap;
+    }
+    CP_TRY(write_snap_file(o, o->snaps, step, time, f, nf, bead_pos, msg));
+    if (snap_link(o, o->file, o->snaps) < 0 || H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) {
+        /* (disk full, say) the reason first, then try to remove the link again. The
+         * snapshot file is complete and stays: a link that did reach the disk
+         * refers to a whole snapshot */
+        char what[PATH_MAX_ + 64], full[48];
+        snprintf(what, sizeof what, "linking snapshot file '%s/%06ld.h5'", o->snapdir, o->snaps);
+        cp_status s = h5_fail(msg, o->path, what);
+        snprintf(full, sizeof full, "fields/%06ld", o->snaps);
         if (H5Ldelete(o->file, full, H5P_DEFAULT) >= 0) H5Fflush(o->file, H5F_SCOPE_GLOBAL);
         H5Eclear2(H5E_DEFAULT);
         return s;
     }
-    CP_TRY(publish(o, msg));
-    char *xml = snap_xml(o, o->snaps, time, f, nf);
+    CP_TRY(publish(o, o->snaps + 1, msg));
+    char ref[PATH_MAX_ + 32];
+    snprintf(ref, sizeof ref, "%s/%06ld.h5", o->snapname, o->snaps);
+    char *xml = snap_xml(o, o->snaps, time, f, nf, ref);
     if (!xml) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
     o->snap_xml[o->snaps++] = xml;
     return write_xmf(o, msg);
@@ -800,7 +939,7 @@ cp_status cp_output_close(cp_output **op, cp_msg *msg)
         if (H5Fclose(o->file) < 0 && s == CP_OK) s = h5_fail(msg, o->path, "closing");
     }
     /* even after a failed flush: what the file holds is the run's only copy */
-    cp_status sp = publish(o, msg);
+    cp_status sp = publish(o, o->snaps, msg);
     if (s == CP_OK) s = sp;
     for (long i = 0; i < o->snaps; i++) free(o->snap_xml[i]);
     free(o->snap_xml);
@@ -861,21 +1000,32 @@ typedef struct {
     cp_output_field f[16];
     char names[16][64];
     int n;
-    hid_t g;
+    int bad; /* a dataset that does not read back whole */
 } snap_scan;
 
+/* List the fields of a snapshot group for its XDMF entry, reading every
+ * dataset (bead_position too) back whole: sc->bad if one does not read. */
 static herr_t scan_field(hid_t g, const char *name, const H5L_info_t *info, void *data)
 {
+    (void)info;
     snap_scan *sc = data;
-    if (strcmp(name, "bead_position") == 0 || sc->n >= 16) return 0;
     hid_t d = H5Dopen2(g, name, H5P_DEFAULT);
-    if (d < 0) return 0;
+    if (d < 0) {
+        sc->bad = 1;
+        return 0;
+    }
     hid_t sp = H5Dget_space(d), t = H5Dget_type(d);
-    int rank = H5Sget_simple_extent_ndims(sp);
-    size_t es = H5Tget_size(t);
-    H5Tclose(t);
-    H5Sclose(sp);
+    int rank = sp < 0 ? -1 : H5Sget_simple_extent_ndims(sp);
+    hssize_t np = sp < 0 ? -1 : H5Sget_simple_extent_npoints(sp);
+    size_t es = t < 0 ? 0 : H5Tget_size(t);
+    double *buf = np > 0 ? malloc((size_t)np * sizeof *buf) : NULL;
+    if (!buf || rank < 1 || es == 0 || H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+        sc->bad = 1;
+    free(buf);
+    if (t >= 0) H5Tclose(t);
+    if (sp >= 0) H5Sclose(sp);
     H5Dclose(d);
+    if (strcmp(name, "bead_position") == 0 || sc->n >= 16) return 0;
     cp_output_field *f = &sc->f[sc->n];
     snprintf(sc->names[sc->n], sizeof sc->names[0], "%s", name);
     f->name = sc->names[sc->n];
@@ -885,12 +1035,43 @@ static herr_t scan_field(hid_t g, const char *name, const H5L_info_t *info, void
     return 0;
 }
 
+/* Read group name of loc back: its time attribute and every dataset. 0 if whole. */
+static int read_snap_group(hid_t loc, const char *name, double *time, snap_scan *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    *time = 0;
+    hid_t g = H5Gopen2(loc, name, H5P_DEFAULT);
+    if (g < 0) return -1;
+    hid_t a = H5Aopen(g, "time", H5P_DEFAULT);
+    int ok = a >= 0 && H5Aread(a, H5T_NATIVE_DOUBLE, time) >= 0;
+    if (a >= 0) H5Aclose(a);
+    if (ok && H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, NULL, scan_field, sc) < 0) ok = 0;
+    H5Gclose(g);
+    return ok && !sc->bad ? 0 : -1;
+}
+
+/* Snapshot file idx exists and reads back whole (time, every dataset). 0 if so. */
+static int read_snap_file(const cp_output *o, long idx, double *time, snap_scan *sc)
+{
+    char p[PATH_MAX_ + 32], nm[48];
+    snap_file_path(o, idx, p, sizeof p);
+    snprintf(nm, sizeof nm, "fields/%06ld", idx);
+    if (access(p, R_OK) != 0) return -1;
+    hid_t fh = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (fh < 0) return -1;
+    int r = read_snap_group(fh, nm, time, sc);
+    if (H5Fclose(fh) < 0) r = -1;
+    H5Eclear2(H5E_DEFAULT);
+    return r;
+}
+
 /* ---- reopen, crash-safe -----------------------------------------------------
  * The run file is never modified in place at a restart: it is rebuilt into
- * PATH.restart.tmp (root attributes, every root object but /fields copied
- * whole with H5Ocopy, /fields with only the checkpoint's snapshots, time
- * series and trajectories cut to the checkpoint's counts), synced, and renamed
- * over PATH. A kill at any moment leaves either the old file or the new one.
+ * PATH.restart.tmp (root attributes, every root object but /fields copied,
+ * /fields rebuilt as links to the checkpoint's snapshot files, time series
+ * and trajectories cut to the checkpoint's counts), synced, and renamed over
+ * PATH; then the snapshot files after the checkpoint are removed. A kill at
+ * any moment leaves either the old file or the new one.
  * (Truncating and deleting in place was not safe: a SIGKILL during it, or
  * during the first writes after it that reuse the freed space, lost
  * snapshots the checkpoint counts — seen in CI, tests/run run_faults_kills.)
@@ -986,7 +1167,10 @@ static int fsync_path(const char *path)
     return err;
 }
 
-static cp_status publish(cp_output *o, cp_msg *msg)
+/* The first complete flush of a new run file: rename it into place. Then the
+ * snapshot files numbered >= keep (those of an earlier run of this name, whose
+ * run file has just been replaced) are removed. */
+static cp_status publish(cp_output *o, long keep, cp_msg *msg)
 {
     if (!o->creating[0]) return CP_OK;
     int err = fsync_path(o->creating);
@@ -998,6 +1182,7 @@ static cp_status publish(cp_output *o, cp_msg *msg)
     char dir[PATH_MAX_];
     dir_of(o->path, dir, sizeof dir);
     fsync_path(dir); /* some file systems refuse fsync on folders; the rename happened */
+    prune_snapshots(o, keep);
     return CP_OK;
 }
 
@@ -1028,10 +1213,11 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
         if (H5Literate(sr, H5_INDEX_NAME, H5_ITER_INC, &idx, copy_root_link, &c) < 0)
             s = h5_fail(msg, path, c.failed[0] ? c.failed : "listing the root group");
     }
-    /* the checkpoint's snapshots. One that cannot be read (a SIGKILL can
-     * tear HDF5's metadata writes, README "crash consistency") is dropped:
-     * the run goes on without it (counted in o->lost, listed by no XDMF
-     * entry) instead of refusing to continue the whole run. */
+    /* the checkpoint's snapshots: each whose file exists and reads back whole
+     * gets its link again (the old file's /fields is not read: a kill may have
+     * torn its metadata, never a renamed snapshot file). One missing or
+     * unreadable is dropped: the run goes on without it (counted in o->lost,
+     * listed by no XDMF entry) instead of refusing to continue the whole run. */
     if (s == CP_OK && snapshots > 0) {
         hid_t SF = H5Lexists(src, "fields", H5P_DEFAULT) > 0 ? H5Gopen2(src, "fields", H5P_DEFAULT) : -1;
         hid_t DF = H5Gcreate2(dst, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -1046,27 +1232,36 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
                 o->snap_xml = p;
                 o->cap_snaps = cap;
             }
-            if (!(SF >= 0 && H5Lexists(SF, nm, H5P_DEFAULT) > 0 && copy_tree(SF, nm, DF) >= 0)) {
-                if (H5Lexists(DF, nm, H5P_DEFAULT) > 0) H5Ldelete(DF, nm, H5P_DEFAULT);
+            /* the snapshot file; else (a run file of an earlier chemopost, which kept
+             * the snapshots inside) a group /fields/NNNNNN of the old file, copied */
+            double t = 0;
+            snap_scan sc;
+            char ref[PATH_MAX_ + 32];
+            int ok = 0;
+            if (read_snap_file(o, i, &t, &sc) == 0) {
+                if (snap_link(o, dst, i) < 0) {
+                    s = h5_fail(msg, tmp, "linking a snapshot file");
+                    break;
+                }
+                snprintf(ref, sizeof ref, "%s/%06ld.h5", o->snapname, i);
+                ok = 1;
+            } else {
+                H5L_info_t li;
+                H5Eclear2(H5E_DEFAULT);
+                if (SF >= 0 && H5Lexists(SF, nm, H5P_DEFAULT) > 0 &&
+                    H5Lget_info(SF, nm, &li, H5P_DEFAULT) >= 0 && li.type == H5L_TYPE_HARD) {
+                    ok = copy_tree(SF, nm, DF) >= 0 && read_snap_group(DF, nm, &t, &sc) == 0;
+                    if (!ok && H5Lexists(DF, nm, H5P_DEFAULT) > 0) H5Ldelete(DF, nm, H5P_DEFAULT);
+                }
+                snprintf(ref, sizeof ref, "%s", o->h5name);
+            }
+            if (!ok) {
                 H5Eclear2(H5E_DEFAULT);
                 o->lost++;
                 o->snap_xml[o->snaps++] = NULL;
                 continue;
             }
-            hid_t g = H5Gopen2(DF, nm, H5P_DEFAULT);
-            double t = 0;
-            hid_t a = g < 0 ? -1 : H5Aopen(g, "time", H5P_DEFAULT);
-            if (a >= 0) {
-                H5Aread(a, H5T_NATIVE_DOUBLE, &t);
-                H5Aclose(a);
-            }
-            snap_scan sc;
-            memset(&sc, 0, sizeof sc);
-            if (g >= 0) {
-                H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, NULL, scan_field, &sc);
-                H5Gclose(g);
-            }
-            char *xml = snap_xml(o, i, t, sc.f, sc.n);
+            char *xml = snap_xml(o, i, t, sc.f, sc.n, ref);
             if (!xml) { s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory"); break; }
             o->snap_xml[o->snaps++] = xml;
         }
@@ -1140,6 +1335,10 @@ cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_in
     char dir[PATH_MAX_];
     dir_of(path, dir, sizeof dir);
     fsync_path(dir); /* some file systems refuse fsync on folders; the rename happened */
+    /* the snapshot files after the checkpoint belong to the part of the run that
+     * is repeated now: removed (only after the rename, so that a kill before it
+     * leaves the old run file with every file it links) */
+    prune_snapshots(o, snapshots);
     /* continue the rebuilt file */
     hid_t fapl = file_access(in->libver_latest);
     o->file = H5Fopen(path, H5F_ACC_RDWR, fapl);

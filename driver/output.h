@@ -7,10 +7,12 @@
  *   /parameters        attrs NAME = value (float64), NAME.unit, NAME.description
  *   /timeseries/NAME   float64[rows], extendible; attrs unit, description,
  *                      column (its index); group attr columns = names in order
- *   /fields/NNNNNN/    one group per snapshot, attrs time [s], step; datasets
- *                      [nz][ny][nx] (scalars) or [nz][ny][nx][3] (vectors) of
- *                      cell centres, x fastest, attr unit; bead_position
- *                      [beads][3] m
+ *   /fields/NNNNNN     one external link per snapshot to the group
+ *                      /fields/NNNNNN of the file PREFIX.fields/NNNNNN.h5 (the
+ *                      snapshot file, written whole, tmp + rename): attrs time
+ *                      [s], step; datasets [nz][ny][nx] (scalars) or
+ *                      [nz][ny][nx][3] (vectors) of cell centres, x fastest,
+ *                      attr unit; bead_position [beads][3] m
  *   /h5md, /particles/posts/...   bead trajectories in H5MD 1.1
  *
  * Time series are named 1-D datasets rather than one 2-D table: h5py users
@@ -24,7 +26,12 @@
  * that but forbids creating objects after it starts, and every snapshot is a
  * new group. Every cp_output_append_row, cp_output_snapshot and
  * cp_output_flush ends with H5Fflush, so a killed run leaves a file readable
- * up to its last flush (see the README for what the test found).
+ * up to its last flush (see the README for what the test found). Snapshots
+ * are files of their own because HDF5 cannot make a group's metadata write
+ * atomic (a SIGKILL tore one in ~1 of 200-400 kills): each is written as
+ * NNNNNN.h5.tmp, fsynced and renamed, so a kill never damages one that was
+ * complete; the link in the run file is only an index (a restart rebuilds the
+ * links from the files).
  */
 #ifndef CP_OUTPUT_H
 #define CP_OUTPUT_H
@@ -112,10 +119,14 @@ cp_status cp_output_append_row(cp_output *o, const double *values, cp_msg *msg);
 cp_status cp_output_write_beads(cp_output *o, long step, double time, const double *pos,
                                 cp_msg *msg);
 
-/* Write snapshot /fields/NNNNNN (NNNNNN = 0, 1, ...) with the nf fields and,
- * if there are posts, bead_pos [sum(beads)][3] (m; required then), flush,
- * and rewrite the .xmf (tmp + rename, so it is always complete). Errors:
- * CP_ERR_PARAM (bad field), CP_ERR_IO, CP_ERR_NOMEM. */
+/* Write snapshot NNNNNN (= 0, 1, ...) with the nf fields and, if there are
+ * posts, bead_pos [sum(beads)][3] (m; required then) as the file
+ * PREFIX.fields/NNNNNN.h5 (created as .tmp, closed, fsynced, renamed, folder
+ * fsynced; the folder is created at the first snapshot), link it as
+ * /fields/NNNNNN in the run file, flush, and rewrite the .xmf (tmp + rename,
+ * so it is always complete). A snapshot file that cannot be written leaves
+ * no .tmp. Errors: CP_ERR_PARAM (bad field), CP_ERR_IO (names the run file,
+ * the snapshot file and the reason), CP_ERR_NOMEM. */
 cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_output_field *f,
                              int nf, const double *bead_pos, cp_msg *msg);
 
@@ -129,6 +140,10 @@ long cp_output_frames(const cp_output *o);
 
 /* Path of the XDMF file. */
 const char *cp_output_xdmf_path(const cp_output *o);
+
+/* Path of the snapshot folder PREFIX.fields (PREFIX.h5 -> PREFIX.fields; a
+ * name without .h5/.hdf5 gets ".fields" appended). */
+const char *cp_output_snapshot_dir(const cp_output *o);
 
 /* Flush, close the file, free *o, set it to NULL (NULL is fine). Errors:
  * CP_ERR_IO if the last flush or close fails (the object is freed anyway). */
@@ -147,9 +162,13 @@ cp_status cp_output_attr_f64(cp_output *o, const char *group, const char *name, 
  * frames and only snapshots numbered < snapshots, synced and renamed over
  * path, which is then opened read-write; the XDMF index is rewritten. info as
  * for create (the root attributes and /parameters are copied as they are).
- * Needs the disk space of one more copy of the file. A snapshot of the
- * checkpoint that cannot be read (lost in a crash) is left out and counted
- * (cp_output_lost_snapshots); its number is not reused. Errors: CP_ERR_IO
+ * Needs the disk space of one more copy of the file. The links /fields/NNNNNN
+ * are rebuilt from the snapshot files (numbered < snapshots, each read back
+ * whole); files numbered >= snapshots are removed after the rename. A
+ * snapshot of the checkpoint whose file is missing or unreadable is left out
+ * and counted (cp_output_lost_snapshots); its number is not reused. A run
+ * file of an earlier version with the snapshot groups inside keeps them
+ * (copied). Errors: CP_ERR_IO
  * (not the run file of this scenario, missing columns, HDF5, disk),
  * CP_ERR_NOMEM. */
 cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_info *info,

@@ -2,14 +2,16 @@
  *
  * A forked child writes a run file: per output interval one H5MD frame and
  * one time-series row (cp_output_append_row flushes), every 4th row a field
- * snapshot (new groups: the metadata-heavy case). After each completed
+ * snapshot (its own file PREFIX.fields/NNNNNN.h5, tmp + fsync + rename, and
+ * an external link /fields/NNNNNN in the run file). After each completed
  * append or snapshot it reports the row and snapshot counts through a pipe.
  * The parent SIGKILLs it after a random 20..250 ms, then opens the file with
  * the C API (and, every few rounds, with h5py) and checks that at least the
- * reported rows are there with the right values (asserted) and whether every
- * reported snapshot reads back whole (measured and reported: a SIGKILL can
- * tear a multi-page metadata write; 1 lost in each of ~200-400 kills on a
- * quiet machine, 2026-12-13, also with /fields kept compact; not asserted).
+ * reported rows are there with the right values and that every reported
+ * snapshot reads back whole from its file (both asserted), and through the
+ * run file's link (asserted too: the link is in the run file's metadata).
+ * Before snapshots were files of their own, 1 kill in ~200-400 lost a flushed
+ * snapshot (a SIGKILL can tear a multi-page metadata write; 2026-12-13).
  * CP_KILL_ROUNDS=N sets the rounds (default 40).
  *
  * Asserted for the format the driver uses (HDF5 1.8 objects, "v18"); the
@@ -86,12 +88,13 @@ static void writer(const char *path, int latest, int fd)
     }
 }
 
-/* 1 if snapshot i (written at row k = 4 i + 3) is in the file with its values */
-static int snapshot_ok(hid_t f, long i)
+/* 1 if group fields/NNNNNN/rho of loc (the run file: through the link; a
+ * snapshot file: directly) holds snapshot i (written at row k = 4 i + 3) */
+static int snapshot_ok(hid_t loc, long i)
 {
     char nm[64];
     snprintf(nm, sizeof nm, "fields/%06ld/rho", i);
-    hid_t d = H5Dopen2(f, nm, H5P_DEFAULT);
+    hid_t d = H5Dopen2(loc, nm, H5P_DEFAULT);
     if (d < 0) return 0;
     static double buf[N3 * N3 * N3];
     int ok = H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) >= 0;
@@ -100,10 +103,30 @@ static int snapshot_ok(hid_t f, long i)
     return ok;
 }
 
-/* rows (>= 0) readable and correct in the file, or -1 (cannot open) /
- * -2 (opened, but data missing or wrong) / -3 (rows fine, a reported snapshot missing) */
-static long check_file(const char *path, long reported, long snaps)
+/* 1 if the snapshot file PREFIX.fields/NNNNNN.h5 of run file path holds snapshot i */
+static int snapshot_file_ok(const char *path, long i)
 {
+    char p[1100];
+    snprintf(p, sizeof p, "%.*s.fields/%06ld.h5", (int)strlen(path) - 3, path, i);
+    hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) return 0;
+    int ok = snapshot_ok(f, i);
+    H5Fclose(f);
+    return ok;
+}
+
+/* rows (>= 0) readable and correct in the file, or -1 (cannot open) /
+ * -2 (opened, but data missing or wrong). *file_lost / *link_lost: reported
+ * snapshots that do not read back from their files / through the run file's
+ * links. */
+static long check_file(const char *path, long reported, long snaps, int *file_lost, int *link_lost)
+{
+    *file_lost = *link_lost = 0;
+    for (long i = 0; i < snaps; i++)
+        if (!snapshot_file_ok(path, i)) {
+            (*file_lost)++;
+            printf("  lost: snapshot file %ld of %ld reported\n", i, snaps);
+        }
     hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (f < 0) return -1;
     long result = -2;
@@ -129,9 +152,9 @@ static long check_file(const char *path, long reported, long snaps)
         if ((long)vd[0] < reported) result = -2;
         for (long i = 0; result >= 0 && i < snaps; i++)
             if (!snapshot_ok(f, i)) {
-                result = -3;
-                printf("  lost: snapshot %ld of %ld reported (rows %ld reported, %ld in the file)\n",
-                       i, snaps, reported, (long)n);
+                (*link_lost)++;
+                printf("  lost: link /fields/%06ld of %ld reported (rows %ld reported, %ld in the "
+                       "file)\n", i, snaps, reported, (long)n);
             }
     }
     if (d >= 0) H5Dclose(d);
@@ -144,7 +167,8 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
 {
     char path[1024];
     snprintf(path, sizeof path, "%s/kill-%s.h5", dir, latest ? "latest" : "v18");
-    int ok = 0, unopenable = 0, damaged = 0, lost_snap = 0, py_ok = 0, py_tried = 0, early = 0;
+    int ok = 0, unopenable = 0, damaged = 0, py_ok = 0, py_tried = 0, early = 0;
+    int lost_file = 0, lost_link = 0, snaps_checked = 0;
     long max_snaps = 0;
     long min_extra = 1L << 30, max_rows = 0;
     for (int r = 0; r < rounds; r++) {
@@ -168,19 +192,21 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
         }
         close(p[0]);
         if (snaps > max_snaps) max_snaps = snaps;
-        long rows = check_file(path, reported, snaps);
+        int fl = 0, ll = 0;
+        long rows = check_file(path, reported, snaps, &fl, &ll);
         if (reported == 0) {
             early++; /* killed before its first flushed row: nothing promised */
             continue;
         }
+        snaps_checked += (int)snaps;
+        lost_file += fl > 0;
+        lost_link += ll > 0;
         if (rows >= 0) {
             ok++;
             if (rows - reported < min_extra) min_extra = rows - reported;
             if (rows > max_rows) max_rows = rows;
         } else if (rows == -1) {
             unopenable++;
-        } else if (rows == -3) {
-            lost_snap++;
         } else {
             damaged++;
         }
@@ -197,24 +223,23 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
     }
     H5Eclear2(H5E_DEFAULT);
     printf("  %s format: %d rounds (%d killed before the first row): %d readable with every "
-           "reported row and snapshot (min %ld rows beyond the last report), %d cannot be "
-           "opened, %d opened but short/wrong, %d lost a flushed snapshot; up to %ld rows and "
-           "%ld snapshots; h5py read %d of %d\n",
+           "reported row (min %ld rows beyond the last report), %d cannot be opened, %d opened "
+           "but short/wrong; %d reported snapshots checked: %d kills lost a snapshot file, %d "
+           "a link to one; up to %ld rows and %ld snapshots; h5py read %d of %d\n",
            latest ? "latest" : "v18", rounds, early, ok, ok ? min_extra : 0L, unopenable,
-           damaged, lost_snap, max_rows, max_snaps, py_ok, py_tried);
+           damaged, snaps_checked, lost_file, lost_link, max_rows, max_snaps, py_ok, py_tried);
     if (assert_all) {
-        /* rows are asserted; a lost snapshot is a known, measured defect
-         * (about 1 kill in 200-400: a SIGKILL can tear a multi-page metadata
-         * write, driver/README.md "crash consistency"), reported here and
-         * not asserted until snapshots are written crash-safely */
-        cp_check(ok + lost_snap == rounds - early && ok > rounds / 2,
-                 "%s: after SIGKILL the file opens and holds every flushed row (%d/%d)",
-                 latest ? "latest" : "v18", ok + lost_snap, rounds - early);
-        if (lost_snap)
-            printf("NOTE  %s: %d of %d kills lost a flushed snapshot (known, issue 9)\n",
-                   latest ? "latest" : "v18", lost_snap, rounds - early);
-        cp_check(py_ok == py_tried, "%s: h5py reads the killed file (%d/%d)",
-                 latest ? "latest" : "v18", py_ok, py_tried);
+        const char *fmt = latest ? "latest" : "v18";
+        cp_check(ok == rounds - early && ok > rounds / 2,
+                 "%s: after SIGKILL the file opens and holds every flushed row (%d/%d)", fmt, ok,
+                 rounds - early);
+        cp_check(lost_file == 0 && max_snaps > 0,
+                 "%s: every reported snapshot reads back from its file (%d snapshots in %d kills, "
+                 "%d kills lost one)", fmt, snaps_checked, rounds - early, lost_file);
+        cp_check(lost_link == 0,
+                 "%s: every reported snapshot reads back through the run file's link (%d kills "
+                 "lost one)", fmt, lost_link);
+        cp_check(py_ok == py_tried, "%s: h5py reads the killed file (%d/%d)", fmt, py_ok, py_tried);
     }
 }
 
