@@ -7,6 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <dirent.h>
+#include <unistd.h>
+
 #include <hdf5.h>
 
 /* the innermost HDF5 error description (the concrete cause) */
@@ -68,39 +71,120 @@ void cp_flowfield_free(cp_flowfield *f)
     memset(f, 0, sizeof *f);
 }
 
-/* the snapshot numbers: count and the largest NNNNNN among /fields' members */
-static cp_status scan_fields(hid_t file, const char *path, long *count, long *last, cp_msg *msg)
+/* The snapshot folder of run file path: PREFIX.fields for PREFIX.h5 / PREFIX.hdf5, else
+ * path + ".fields" (as driver/output.c names it). */
+static void snap_dir(const char *path, char *out, size_t n)
 {
-    *count = 0;
-    *last = -1;
-    if (H5Lexists(file, "fields", H5P_DEFAULT) <= 0)
-        return ff_fail(msg, path, "no /fields group: the run wrote no snapshots (set [run] "
-                       "snapshot_interval)", 1);
-    hid_t g = H5Gopen2(file, "fields", H5P_DEFAULT);
-    if (g < 0) return ff_fail(msg, path, "/fields is not a group", 1);
+    size_t L = strlen(path);
+    if (L > 3 && strcmp(path + L - 3, ".h5") == 0) snprintf(out, n, "%.*s.fields", (int)(L - 3), path);
+    else if (L > 5 && strcmp(path + L - 5, ".hdf5") == 0)
+        snprintf(out, n, "%.*s.fields", (int)(L - 5), path);
+    else snprintf(out, n, "%s.fields", path);
+}
+
+/* 1 if name is NNNNNN (six digits) followed by suffix; *v its number */
+static int snap_name(const char *name, const char *suffix, long *v)
+{
+    for (int i = 0; i < 6; i++)
+        if (name[i] < '0' || name[i] > '9') return 0;
+    if (strcmp(name + 6, suffix) != 0) return 0;
+    *v = strtol(name, NULL, 10);
+    return 1;
+}
+
+static int cmp_long(const void *a, const void *b)
+{
+    long x = *(const long *)a, y = *(const long *)b;
+    return (x > y) - (x < y);
+}
+
+typedef struct {
+    long *v;
+    long n, cap;
+    int oom;
+} snap_set;
+
+static void set_add(snap_set *s, long v)
+{
+    if (s->n == s->cap) {
+        long cap = s->cap ? 2 * s->cap : 64;
+        long *p = realloc(s->v, (size_t)cap * sizeof *p);
+        if (!p) { s->oom = 1; return; }
+        s->v = p;
+        s->cap = cap;
+    }
+    s->v[s->n++] = v;
+}
+
+/* The snapshot numbers: the members NNNNNN of /fields (external links to the
+ * snapshot files, or groups in older and hand-made files) and the snapshot
+ * files PREFIX.fields/NNNNNN.h5 themselves, sorted and unique. The files
+ * count too: a SIGKILL can tear the run file's /fields (1 of 410 kills
+ * measured, tests/output/test_output_kill.c), never a complete snapshot file. */
+static cp_status scan_fields(hid_t file, const char *path, snap_set *set, cp_msg *msg)
+{
+    memset(set, 0, sizeof *set);
+    int have_group = H5Lexists(file, "fields", H5P_DEFAULT) > 0;
+    hid_t g = have_group ? H5Gopen2(file, "fields", H5P_DEFAULT) : -1;
     H5G_info_t gi;
-    if (H5Gget_info(g, &gi) < 0) {
-        H5Gclose(g);
-        return ff_fail(msg, path, "cannot list /fields", 1);
-    }
-    for (hsize_t i = 0; i < gi.nlinks; i++) {
-        char name[64];
-        ssize_t k = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name,
-                                       H5P_DEFAULT);
-        if (k < 0) {
-            H5Gclose(g);
-            return ff_fail(msg, path, "cannot list /fields", 1);
-        }
-        char *end;
-        long v = strtol(name, &end, 10);
-        if (k == 6 && !*end && v >= 0) {
-            (*count)++;
-            if (v > *last) *last = v;
+    if (g >= 0 && H5Gget_info(g, &gi) >= 0) {
+        for (hsize_t i = 0; i < gi.nlinks; i++) {
+            char name[64];
+            ssize_t k = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name,
+                                           H5P_DEFAULT);
+            long v;
+            if (k == 6 && snap_name(name, "", &v)) set_add(set, v);
         }
     }
-    H5Gclose(g);
-    if (*count == 0) return ff_fail(msg, path, "/fields holds no snapshot NNNNNN", 0);
-    return CP_OK;
+    if (g >= 0) H5Gclose(g);
+    H5Eclear2(H5E_DEFAULT);
+    char dir[4200];
+    snap_dir(path, dir, sizeof dir);
+    DIR *d = opendir(dir);
+    if (d) {
+        for (struct dirent *e; (e = readdir(d));) {
+            long v;
+            if (snap_name(e->d_name, ".h5", &v)) set_add(set, v);
+        }
+        closedir(d);
+    }
+    if (set->oom) {
+        free(set->v);
+        memset(set, 0, sizeof *set);
+        return cp_fail(msg, CP_ERR_NOMEM, "flow file '%s': out of memory listing the snapshots", path);
+    }
+    if (set->n) {
+        qsort(set->v, (size_t)set->n, sizeof *set->v, cmp_long);
+        long k = 1;
+        for (long i = 1; i < set->n; i++)
+            if (set->v[i] != set->v[k - 1]) set->v[k++] = set->v[i];
+        set->n = k;
+        return CP_OK;
+    }
+    free(set->v);
+    set->v = NULL;
+    if (!have_group && !d)
+        return ff_fail(msg, path, "no /fields group and no snapshot folder: the run wrote no "
+                       "snapshots (set [run] snapshot_interval)", 0);
+    return ff_fail(msg, path, "/fields and the snapshot folder hold no snapshot NNNNNN", 0);
+}
+
+/* Why snapshot gname cannot be opened, into what: a run file's /fields/NNNNNN
+ * is an external link to its snapshot file PREFIX.fields/NNNNNN.h5, which HDF5
+ * looks for next to the run file (driver/README.md "Output files"). */
+static void snap_open_why(hid_t file, const char *gname, char *what, size_t n)
+{
+    H5L_info_t li;
+    char val[1200];
+    const char *target = NULL, *obj = NULL;
+    unsigned flags = 0;
+    if (H5Lget_info(file, gname, &li, H5P_DEFAULT) >= 0 && li.type == H5L_TYPE_EXTERNAL &&
+        li.u.val_size <= sizeof val && H5Lget_val(file, gname, val, sizeof val, H5P_DEFAULT) >= 0 &&
+        H5Lunpack_elink_val(val, li.u.val_size, &flags, &target, &obj) >= 0 && target)
+        snprintf(what, n, "cannot open snapshot /%s: its snapshot file '%s' (relative to the run "
+                 "file's folder; a run file moves with its PREFIX.fields folder) is missing or "
+                 "unreadable", gname, target);
+    else snprintf(what, n, "cannot open snapshot /%s", gname);
 }
 
 static cp_status read_u(hid_t file, const char *path, cp_flowfield *f, cp_msg *msg)
@@ -108,9 +192,21 @@ static cp_status read_u(hid_t file, const char *path, cp_flowfield *f, cp_msg *m
     char gname[32], what[400];
     snprintf(gname, sizeof gname, "fields/%06ld", f->snapshot);
     hid_t g = H5Gopen2(file, gname, H5P_DEFAULT);
+    if (g < 0) { /* a link lost with a torn /fields: the snapshot file itself */
+        char sp[4300], dir[4200];
+        H5Eclear2(H5E_DEFAULT);
+        snap_dir(path, dir, sizeof dir);
+        snprintf(sp, sizeof sp, "%s/%06ld.h5", dir, f->snapshot);
+        hid_t sf = access(sp, R_OK) == 0 ? H5Fopen(sp, H5F_ACC_RDONLY, H5P_DEFAULT) : -1;
+        if (sf >= 0) {
+            g = H5Gopen2(sf, gname, H5P_DEFAULT);
+            H5Fclose(sf); /* weak close: the group keeps the file open */
+        }
+    }
     if (g < 0) {
-        snprintf(what, sizeof what, "cannot open snapshot /%s", gname);
-        return ff_fail(msg, path, what, 1);
+        H5Eclear2(H5E_DEFAULT);
+        snap_open_why(file, gname, what, sizeof what);
+        return ff_fail(msg, path, what, 0);
     }
     double v;
     f->time = attr_doubles(g, "time", 1, &v) == 0 ? v : NAN;
@@ -250,20 +346,18 @@ cp_status cp_flowfield_read(const char *path, long snapshot, cp_flowfield *f, cp
                 goto done;
             }
     }
-    long count, last;
-    if ((st = scan_fields(file, path, &count, &last, msg)) != CP_OK) goto done;
+    snap_set set;
+    if ((st = scan_fields(file, path, &set, msg)) != CP_OK) goto done;
+    long count = set.n, last = set.v[set.n - 1];
     f->n_snapshots = count;
     f->snapshot = snapshot < 0 ? last : snapshot;
-    {
-        char gname[32];
-        snprintf(gname, sizeof gname, "fields/%06ld", f->snapshot);
-        if (H5Lexists(file, gname, H5P_DEFAULT) <= 0) {
-            H5Eclear2(H5E_DEFAULT);
-            snprintf(what, sizeof what, "no snapshot %06ld (the file has %ld, the last is %06ld)",
-                     f->snapshot, count, last);
-            st = ff_fail(msg, path, what, 0);
-            goto done;
-        }
+    int found = bsearch(&f->snapshot, set.v, (size_t)set.n, sizeof *set.v, cmp_long) != NULL;
+    free(set.v);
+    if (!found) {
+        snprintf(what, sizeof what, "no snapshot %06ld (the file has %ld, the last is %06ld)",
+                 f->snapshot, count, last);
+        st = ff_fail(msg, path, what, 0);
+        goto done;
     }
     st = read_u(file, path, f, msg);
 done:

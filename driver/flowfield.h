@@ -1,7 +1,9 @@
 /* flowfield.h — read the velocity field of one snapshot back from a chemopost
  * run file (the layout of driver/README.md: root attributes cells [3], dx,
  * origin [3], size [3]; /fields/NNNNNN/u [nz][ny][nx][3] in m/s with the
- * group attributes time and step).
+ * group attributes time and step; /fields/NNNNNN is an external link to the
+ * snapshot file PREFIX.fields/NNNNNN.h5, followed by HDF5, or, in older or
+ * hand-made files, a group of the run file).
  *
  * Used by `chemopost rft` to drive the RFT filament (kernels/rft.h) with a
  * simulated flow. Everything read is checked: a file that is not HDF5, is

@@ -81,6 +81,27 @@ static cp_status h5_fail(cp_msg *msg, const char *file, const char *what)
                    r.got ? ": " : "", r.got ? r.text : "");
 }
 
+/* An automatic error handler that records the innermost reason of the first
+ * failing HDF5 call (later successful calls, such as the closes after a
+ * failed H5Dwrite, clear the error stack before h5_fail could read it). */
+static herr_t h5_record(hid_t stack, void *data)
+{
+    h5_reason *r = data;
+    if (!r->got) H5Ewalk2(stack, H5E_WALK_UPWARD, h5_walk, r);
+    return 0;
+}
+
+/* h5_fail with the reason recorded by h5_record when the stack has none */
+static cp_status h5_fail_rec(cp_msg *msg, const char *file, const char *what, const h5_reason *rec)
+{
+    h5_reason r = {{0}, 0};
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, h5_walk, &r);
+    H5Eclear2(H5E_DEFAULT);
+    if (!r.got && rec && rec->got) r = *rec;
+    return cp_fail(msg, CP_ERR_IO, "run file '%s': %s failed%s%s", file, what,
+                   r.got ? ": " : "", r.got ? r.text : "");
+}
+
 #define CP_H5(expr, what)                                                    \
     do {                                                                       \
         if ((expr) < 0) return h5_fail(msg, o->path, what);                    \
@@ -811,17 +832,19 @@ static cp_status write_snap_file(cp_output *o, long idx, long step, double time,
                        o->path, o->snapdir);
     hid_t fapl = file_access(0);
     H5Pset_fclose_degree(fapl, H5F_CLOSE_SEMI); /* H5Fclose fails if an object stayed open */
+    h5_reason rec = {{0}, 0};
+    H5Eset_auto2(H5E_DEFAULT, h5_record, &rec);
     hid_t fh = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
     H5Pclose(fapl);
     snprintf(what, sizeof what, "writing snapshot file '%s'", tmp);
-    if (fh < 0) return h5_fail(msg, o->path, what);
     int oom = 0;
-    herr_t e = snap_contents(o, fh, idx, step, time, f, nf, bead_pos, &oom);
+    herr_t e = fh < 0 ? -1 : snap_contents(o, fh, idx, step, time, f, nf, bead_pos, &oom);
     if (e >= 0 && H5Fflush(fh, H5F_SCOPE_LOCAL) < 0) e = -1;
     cp_status s = CP_OK;
     if (oom) s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory for field '%s'", f[oom - 1].name);
-    else if (e < 0) s = h5_fail(msg, o->path, what);
-    if (H5Fclose(fh) < 0 && s == CP_OK) s = h5_fail(msg, o->path, what);
+    else if (e < 0) s = h5_fail_rec(msg, o->path, what, &rec);
+    if (fh >= 0 && H5Fclose(fh) < 0 && s == CP_OK) s = h5_fail_rec(msg, o->path, what, &rec);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     H5Eclear2(H5E_DEFAULT);
     if (s == CP_OK) {
         int err = fsync_path(tmp);

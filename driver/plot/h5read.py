@@ -9,8 +9,10 @@ The layout is the one driver/README.md documents ("The run file"):
                            group attr columns (names in declared order);
                            e.g. time [s], post.P.tip_x/_y/_z [m], u_mean [m/s],
                            C_mean.S [mM]
-    /fields/NNNNNN/        attrs time [s], step; datasets u [nz][ny][nx][3],
-                           rho, C.S [nz][ny][nx], bead_position [beads][3]
+    /fields/NNNNNN         external link to PREFIX.fields/NNNNNN.h5:/fields/NNNNNN
+                           (the snapshot file; h5py follows it): attrs time [s],
+                           step; datasets u [nz][ny][nx][3], rho, C.S
+                           [nz][ny][nx], bead_position [beads][3]
     /particles/posts/      attrs post_names, beads_per_post; position/value
                            [frames][beads][3], position/time [frames]
 
@@ -131,6 +133,9 @@ class Run:
         self.coating = self._coatings()
 
     def close(self):
+        for sf in getattr(self, "_files", []):
+            sf.close()
+        self._files = []
         self.f.close()
 
     # -- scenario lookups
@@ -280,21 +285,56 @@ class Run:
         return tt, val
 
     # -- field snapshots
+    def snapshot_dir(self):
+        """PREFIX.fields next to PREFIX.h5: the snapshot files NNNNNN.h5."""
+        base = re.sub(r"\.(h5|hdf5)$", "", self.path)
+        return base + ".fields"
+
+    def _snap_group(self, k):
+        """/fields/K: through the run file's link, else (a link lost when a kill tore the
+        run file's /fields; the snapshot files are written whole, tmp + rename) from the
+        snapshot file PREFIX.fields/K.h5 itself. None if neither opens."""
+        try:
+            g = self.f.get("fields/" + k)
+            if isinstance(g, h5py.Group):
+                return g
+        except (KeyError, OSError):
+            pass
+        p = os.path.join(self.snapshot_dir(), k + ".h5")
+        if not os.path.isfile(p):
+            return None
+        try:
+            sf = h5py.File(p, "r")
+        except OSError:
+            return None
+        self._files = getattr(self, "_files", []) + [sf]
+        g = sf.get("fields/" + k)
+        return g if isinstance(g, h5py.Group) else None
+
     def snapshots(self):
-        """[(name, time s)] of /fields/NNNNNN in time order."""
-        g = self.f.get("fields")
-        if g is None:
-            return []
+        """[(name, time s)] of the snapshots NNNNNN in order: the members of /fields and
+        the snapshot files PREFIX.fields/NNNNNN.h5; one that opens neither way is left out."""
+        names = set()
+        try:
+            g = self.f.get("fields")
+            if isinstance(g, h5py.Group):
+                names.update(k for k in g.keys() if re.fullmatch(r"\d{6}", k))
+        except (KeyError, OSError):
+            pass
+        d = self.snapshot_dir()
+        if os.path.isdir(d):
+            names.update(n[:6] for n in os.listdir(d) if re.fullmatch(r"\d{6}\.h5", n))
         out = []
-        for k in g.keys():
-            grp = g[k]
-            if isinstance(grp, h5py.Group):
+        for k in sorted(names):
+            grp = self._snap_group(k)
+            if grp is not None:
                 out.append((k, float(grp.attrs.get("time", float("nan")))))
-        return sorted(out, key=lambda kt: (kt[0]))
+        return out
 
     def field(self, snap, name):
         """numpy array of /fields/SNAP/NAME (u: [nz][ny][nx][3]) or None."""
-        d = self.f.get("fields/%s/%s" % (snap, name))
+        g = self._snap_group(snap)
+        d = g.get(name) if g is not None else None
         if not isinstance(d, h5py.Dataset):
             return None
         return np.asarray(d[...], float)
@@ -306,8 +346,8 @@ class Run:
             return sp
         snaps = self.snapshots()
         if snaps:
-            g = self.f["fields/" + snaps[-1][0]]
-            return sorted(k[2:] for k in g.keys() if k.startswith("C."))
+            g = self._snap_group(snaps[-1][0])
+            return sorted(k[2:] for k in g.keys() if k.startswith("C.")) if g is not None else []
         return []
 
 

@@ -1,14 +1,18 @@
 /* test_output.c — write a small run file (two posts of 5 and 4 beads, a
  * float and a double field, a vector field, three time-series rows, two H5MD
  * frames, two snapshots) for check_layout.py to inspect with h5py; and the
- * refusals before a run starts: missing folder, read-only folder, bad input.
+ * refusals before a run starts: missing folder, read-only folder, bad input;
+ * and the snapshot files: one that cannot be written (file size limit) leaves
+ * no file, a new run and a restart remove the snapshot files not theirs.
  * argv[1]: scratch folder; the run file is argv[1]/run.h5. */
 #include "cp_test.h"
 #include "output.h"
 
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -25,6 +29,103 @@ static void make_dirs(const char *dir)
 #define NY 5
 #define NZ 4
 #define NC (NX * NY * NZ)
+
+static int exists(const char *dir, const char *name)
+{
+    char p[1200];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    return access(p, F_OK) == 0;
+}
+
+/* Snapshot files on a 32^3 lattice (one double field: 256 KiB per snapshot):
+ * a file size limit of 128 KiB (RLIMIT_FSIZE, writes fail with EFBIG) makes
+ * the snapshot file fail while the run file fits. */
+static void snapshot_files(const char *dir)
+{
+    char path[1100], sd[1100];
+    snprintf(path, sizeof path, "%s/big.h5", dir);
+    snprintf(sd, sizeof sd, "%s/big.fields", dir);
+    cp_msg m = {{0}};
+    cp_output_info in = {0};
+    in.scenario_text = "[run]\n";
+    in.n[0] = in.n[1] = in.n[2] = 32;
+    in.dx = 1e-4;
+    cp_output_column cols[1] = {{"time", "s", NULL}};
+    static double rho[32 * 32 * 32];
+    cp_output_field f[1] = {{"rho", "kg/m^3", 1, CP_OUT_F64, {rho}}};
+    cp_output *o = NULL;
+    if (!cp_check_ok(cp_output_create(&o, path, &in, &m), &m, "big: create") ||
+        !cp_check_ok(cp_output_define_timeseries(o, cols, 1, &m), &m, "big: columns"))
+        return;
+    cp_check(strcmp(cp_output_snapshot_dir(o), sd) == 0, "snapshot folder next to the run file: %s",
+             cp_output_snapshot_dir(o));
+    double t = 0;
+    cp_check_ok(cp_output_append_row(o, &t, &m), &m, "big: a row");
+    cp_check_ok(cp_output_snapshot(o, 0, 0.0, f, 1, NULL, &m), &m, "big: snapshot 0");
+    cp_check(exists(sd, "000000.h5") && !exists(sd, "000000.h5.tmp"), "snapshot 0 is big.fields/000000.h5");
+
+    struct rlimit old, lim;
+    getrlimit(RLIMIT_FSIZE, &old);
+    lim = old;
+    lim.rlim_cur = 128 * 1024;
+    signal(SIGXFSZ, SIG_IGN);
+    if (setrlimit(RLIMIT_FSIZE, &lim) == 0) {
+        cp_status st = cp_output_snapshot(o, 1, 1.0, f, 1, NULL, &m);
+        setrlimit(RLIMIT_FSIZE, &old);
+        cp_check_error(st, CP_ERR_IO, &m, "big.fields/000001.h5.tmp",
+                       "a snapshot file that cannot be written: CP_ERR_IO naming it");
+        cp_check(strstr(m.text, "big.h5") != NULL && strstr(m.text, "File too large") != NULL,
+                 "  ... and the run file and the reason: %.200s", m.text);
+        cp_check(!exists(sd, "000001.h5.tmp") && !exists(sd, "000001.h5") &&
+                 cp_output_snapshots(o) == 1, "no partial snapshot file left, still 1 snapshot");
+    } else {
+        printf("SKIP file size limit: setrlimit failed\n");
+    }
+    cp_check_ok(cp_output_snapshot(o, 1, 1.0, f, 1, NULL, &m), &m, "big: snapshot 1 after the failure");
+    cp_check_ok(cp_output_snapshot(o, 2, 2.0, f, 1, NULL, &m), &m, "big: snapshot 2");
+    cp_check_ok(cp_output_append_row(o, &t, &m), &m, "big: a row");
+    cp_check_ok(cp_output_close(&o, &m), &m, "big: close");
+    cp_check(exists(sd, "000001.h5") && exists(sd, "000002.h5"), "3 snapshot files");
+
+    /* a restart at a checkpoint of 2 rows and 2 snapshots: 000002.h5 is removed */
+    cp_check_ok(cp_output_reopen(&o, path, &in, cols, 1, 2, 0, 2, &m), &m, "big: reopen at 2 snapshots");
+    cp_check(o && cp_output_snapshots(o) == 2 && cp_output_lost_snapshots(o) == 0 &&
+             exists(sd, "000001.h5") && !exists(sd, "000002.h5"),
+             "reopen keeps the checkpoint's 2 snapshot files, removes the later one");
+    cp_check_ok(cp_output_close(&o, &m), &m, "big: close");
+
+    /* a restart whose snapshot file 000001 is gone: left out, counted */
+    char p1[1200];
+    snprintf(p1, sizeof p1, "%s/000001.h5", sd);
+    unlink(p1);
+    cp_check_ok(cp_output_reopen(&o, path, &in, cols, 1, 2, 0, 2, &m), &m, "big: reopen without 000001");
+    cp_check(o && cp_output_snapshots(o) == 2 && cp_output_lost_snapshots(o) == 1,
+             "a missing snapshot file of the checkpoint: left out and counted (%ld lost)",
+             cp_output_lost_snapshots(o));
+    cp_check_ok(cp_output_close(&o, &m), &m, "big: close");
+
+    /* a new run of the same name: the old run's snapshot files go once its file replaced the old */
+    if (cp_check_ok(cp_output_create(&o, path, &in, &m), &m, "big: create again") &&
+        cp_check_ok(cp_output_define_timeseries(o, cols, 1, &m), &m, "big: columns")) {
+        cp_check(exists(sd, "000000.h5"), "before its first flush the old snapshot files stay");
+        cp_check_ok(cp_output_append_row(o, &t, &m), &m, "big: a row");
+        cp_check(!exists(sd, "000000.h5"), "after it the old run's snapshot files are removed");
+        cp_check_ok(cp_output_close(&o, &m), &m, "big: close");
+    }
+
+    /* PREFIX.fields taken by a file: refused with a clear message */
+    char path2[1100], sd2[1100];
+    snprintf(path2, sizeof path2, "%s/taken.h5", dir);
+    snprintf(sd2, sizeof sd2, "%s/taken.fields", dir);
+    FILE *fh = fopen(sd2, "w");
+    if (fh) fclose(fh);
+    if (cp_check_ok(cp_output_create(&o, path2, &in, &m), &m, "taken: create")) {
+        cp_check_error(cp_output_snapshot(o, 0, 0.0, f, 1, NULL, &m), CP_ERR_IO, &m, "not a folder",
+                       "PREFIX.fields that is a file: refused");
+        cp_output_close(&o, NULL);
+    }
+    unlink(sd2);
+}
 
 int main(int argc, char **argv)
 {
@@ -146,5 +247,6 @@ int main(int argc, char **argv)
              cp_output_xdmf_path(o));
     cp_check_ok(cp_output_close(&o, &m), &m, "close");
     cp_check(o == NULL, "close nulls the pointer");
+    snapshot_files(dir);
     return cp_test_finish();
 }

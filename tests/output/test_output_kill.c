@@ -8,8 +8,11 @@
  * The parent SIGKILLs it after a random 20..250 ms, then opens the file with
  * the C API (and, every few rounds, with h5py) and checks that at least the
  * reported rows are there with the right values and that every reported
- * snapshot reads back whole from its file (both asserted), and through the
- * run file's link (asserted too: the link is in the run file's metadata).
+ * snapshot reads back whole from its file and with chemopost's reader
+ * cp_flowfield_read (all asserted). The run file's links /fields/NNNNNN are
+ * its metadata and can still be torn (1 of 410 kills, 2026-12-13): counted
+ * and reported, not asserted (readers fall back on the files, a restart
+ * relinks them).
  * Before snapshots were files of their own, 1 kill in ~200-400 lost a flushed
  * snapshot (a SIGKILL can tear a multi-page metadata write; 2026-12-13).
  * CP_KILL_ROUNDS=N sets the rounds (default 40).
@@ -19,6 +22,7 @@
  * HDF5 1.10 refuses to open such a file after a crash without h5clear -s.
  * argv[1]: scratch folder. */
 #include "cp_test.h"
+#include "flowfield.h"
 #include "output.h"
 
 #include <fcntl.h>
@@ -80,8 +84,9 @@ static void writer(const char *path, int latest, int fd)
         if (write(fd, done, sizeof done) != (ssize_t)sizeof done) _exit(4);
         if (k % 4 == 3) {
             for (int c = 0; c < N3 * N3 * N3; c++) field[c] = (double)k;
-            cp_output_field f[1] = {{"rho", "kg/m^3", 1, CP_OUT_F64, {field}}};
-            if (cp_output_snapshot(o, k, (double)k, f, 1, &pos[0][0], &m) != CP_OK) _exit(3);
+            cp_output_field f[2] = {{"rho", "kg/m^3", 1, CP_OUT_F64, {field}},
+                                    {"u", "m/s", 3, CP_OUT_F64, {field, field, field}}};
+            if (cp_output_snapshot(o, k, (double)k, f, 2, &pos[0][0], &m) != CP_OK) _exit(3);
             done[1] = cp_output_snapshots(o);
             if (write(fd, done, sizeof done) != (ssize_t)sizeof done) _exit(4);
         }
@@ -115,18 +120,42 @@ static int snapshot_file_ok(const char *path, long i)
     return ok;
 }
 
-/* rows (>= 0) readable and correct in the file, or -1 (cannot open) /
- * -2 (opened, but data missing or wrong). *file_lost / *link_lost: reported
- * snapshots that do not read back from their files / through the run file's
- * links. */
-static long check_file(const char *path, long reported, long snaps, int *file_lost, int *link_lost)
+/* 1 if chemopost's reader (driver/flowfield.c, `chemopost rft --flow`) reads
+ * snapshot i of run file path back: through the link, or from the snapshot
+ * file when the link is lost */
+static int snapshot_reader_ok(const char *path, long i)
 {
-    *file_lost = *link_lost = 0;
-    for (long i = 0; i < snaps; i++)
+    cp_flowfield ff;
+    cp_msg m;
+    if (cp_flowfield_read(path, i, &ff, &m) != CP_OK) {
+        printf("  reader: %s\n", m.text);
+        return 0;
+    }
+    int ok = ff.time == (double)(4 * i + 3) && ff.step == 4 * i + 3;
+    for (long c = 0; ok && c < N3 * N3 * N3; c++)
+        ok = ff.ux[c] == (double)(4 * i + 3) && ff.uz[c] == (double)(4 * i + 3);
+    cp_flowfield_free(&ff);
+    return ok;
+}
+
+/* rows (>= 0) readable and correct in the file, or -1 (cannot open) /
+ * -2 (opened, but data missing or wrong). *file_lost / *link_lost /
+ * *reader_lost: reported snapshots that do not read back from their files /
+ * through the run file's links / with cp_flowfield_read. */
+static long check_file(const char *path, long reported, long snaps, int *file_lost, int *link_lost,
+                       int *reader_lost)
+{
+    *file_lost = *link_lost = *reader_lost = 0;
+    for (long i = 0; i < snaps; i++) {
         if (!snapshot_file_ok(path, i)) {
             (*file_lost)++;
             printf("  lost: snapshot file %ld of %ld reported\n", i, snaps);
         }
+        if (!snapshot_reader_ok(path, i)) {
+            (*reader_lost)++;
+            printf("  lost: snapshot %ld of %ld reported, for cp_flowfield_read\n", i, snaps);
+        }
+    }
     hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (f < 0) return -1;
     long result = -2;
@@ -168,7 +197,7 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
     char path[1024];
     snprintf(path, sizeof path, "%s/kill-%s.h5", dir, latest ? "latest" : "v18");
     int ok = 0, unopenable = 0, damaged = 0, py_ok = 0, py_tried = 0, early = 0;
-    int lost_file = 0, lost_link = 0, snaps_checked = 0;
+    int lost_file = 0, lost_link = 0, lost_reader = 0, snaps_checked = 0;
     long max_snaps = 0;
     long min_extra = 1L << 30, max_rows = 0;
     for (int r = 0; r < rounds; r++) {
@@ -192,8 +221,8 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
         }
         close(p[0]);
         if (snaps > max_snaps) max_snaps = snaps;
-        int fl = 0, ll = 0;
-        long rows = check_file(path, reported, snaps, &fl, &ll);
+        int fl = 0, ll = 0, rl = 0;
+        long rows = check_file(path, reported, snaps, &fl, &ll, &rl);
         if (reported == 0) {
             early++; /* killed before its first flushed row: nothing promised */
             continue;
@@ -201,6 +230,7 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
         snaps_checked += (int)snaps;
         lost_file += fl > 0;
         lost_link += ll > 0;
+        lost_reader += rl > 0;
         if (rows >= 0) {
             ok++;
             if (rows - reported < min_extra) min_extra = rows - reported;
@@ -225,20 +255,29 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
     printf("  %s format: %d rounds (%d killed before the first row): %d readable with every "
            "reported row (min %ld rows beyond the last report), %d cannot be opened, %d opened "
            "but short/wrong; %d reported snapshots checked: %d kills lost a snapshot file, %d "
-           "a link to one; up to %ld rows and %ld snapshots; h5py read %d of %d\n",
+           "one for chemopost's reader, %d a link in the run file; up to %ld rows and %ld "
+           "snapshots; h5py read %d of %d\n",
            latest ? "latest" : "v18", rounds, early, ok, ok ? min_extra : 0L, unopenable,
-           damaged, snaps_checked, lost_file, lost_link, max_rows, max_snaps, py_ok, py_tried);
+           damaged, snaps_checked, lost_file, lost_reader, lost_link, max_rows, max_snaps, py_ok,
+           py_tried);
     if (assert_all) {
         const char *fmt = latest ? "latest" : "v18";
         cp_check(ok == rounds - early && ok > rounds / 2,
                  "%s: after SIGKILL the file opens and holds every flushed row (%d/%d)", fmt, ok,
                  rounds - early);
         cp_check(lost_file == 0 && max_snaps > 0,
-                 "%s: every reported snapshot reads back from its file (%d snapshots in %d kills, "
-                 "%d kills lost one)", fmt, snaps_checked, rounds - early, lost_file);
-        cp_check(lost_link == 0,
-                 "%s: every reported snapshot reads back through the run file's link (%d kills "
-                 "lost one)", fmt, lost_link);
+                 "%s: every reported snapshot reads back whole from its file (%d snapshots in %d "
+                 "kills, %d kills lost one)", fmt, snaps_checked, rounds - early, lost_file);
+        cp_check(lost_reader == 0,
+                 "%s: every reported snapshot reads back with cp_flowfield_read (%d kills lost "
+                 "one)", fmt, lost_reader);
+        /* the links are metadata of the run file, which a SIGKILL can tear (1 of 410 kills
+         * measured, 2026-12-13: the whole /fields group); the snapshot files stay whole, the
+         * readers fall back on them and a restart rebuilds the links: reported, not asserted */
+        if (lost_link)
+            printf("NOTE  %s: %d of %d kills tore the run file's /fields links (the snapshot files "
+                   "are whole; readers use them, a restart relinks them)\n", fmt, lost_link,
+                   rounds - early);
         cp_check(py_ok == py_tried, "%s: h5py reads the killed file (%d/%d)", fmt, py_ok, py_tried);
     }
 }

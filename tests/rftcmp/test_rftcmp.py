@@ -140,8 +140,17 @@ def main():
     refused(sim, "no snapshot 99", "no snapshot 000099", extra=("--snapshot", "99"))
 
     def variant(name, edit):
-        p = os.path.join(w, name)
+        # a copy of the run file and of its snapshot folder (the links /fields/NNNNNN name
+        # SIM.fields/NNNNNN.h5 relative to the run file: the pair is copied together, under the
+        # same names, into a folder of its own, so the edits touch the copies only)
+        d = os.path.join(w, os.path.splitext(name)[0])
+        shutil.rmtree(d, ignore_errors=True)
+        os.makedirs(d)
+        p = os.path.join(d, os.path.basename(sim))
         shutil.copy(sim, p)
+        sd = os.path.splitext(sim)[0] + ".fields"
+        if os.path.isdir(sd):
+            shutil.copytree(sd, os.path.join(d, os.path.basename(sd)))
         with h5py.File(p, "r+") as f:
             edit(f)
         return p

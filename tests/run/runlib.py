@@ -2,6 +2,7 @@
 PASS/FAIL bookkeeping with the closing "N passed, N failed" line, running the
 chemopost program, fresh work folders and the small test scenario."""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -44,3 +45,54 @@ def finish():
     """Print the summary line and exit 1 if anything failed."""
     print(f"{_count['passed']} passed, {_count['failed']} failed")
     sys.exit(1 if _count["failed"] else 0)
+
+
+def h5_datasets(path, prefixes=None):
+    """{name: value} of every dataset of run file path whose name starts with one of prefixes
+    (None: all), the snapshots included: /fields/NNNNNN are external links to the snapshot files
+    PREFIX.fields/NNNNNN.h5, which h5py's visititems does not follow, so they are read through
+    the links here. A link that does not resolve gives {"fields/NNNNNN": "unreadable: why"}."""
+    import h5py
+    out = {}
+    want = (lambda n: True) if prefixes is None else (lambda n: n.startswith(tuple(prefixes)))
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and want(name):
+                out[name] = obj[()]
+        f.visititems(visit)
+        for k in (f["fields"] if "fields" in f else []):
+            try:
+                g = f["fields"][k]
+                for d in g:
+                    n = f"fields/{k}/{d}"
+                    if n not in out and isinstance(g[d], h5py.Dataset) and want(n):
+                        out[n] = g[d][()]
+            except Exception as e:  # noqa: BLE001
+                out[f"fields/{k}"] = f"unreadable: {e}"
+    return out
+
+
+def snapshot_files(prefix):
+    """(whole, bad, tmp): the snapshot files PREFIX.fields/NNNNNN.h5 that open and read back
+    whole with h5py (every dataset of /fields/NNNNNN), those that do not (name: why), and the
+    .tmp files left in the folder."""
+    import h5py
+    d = prefix + ".fields"
+    whole, bad, tmp = [], {}, []
+    for n in sorted(os.listdir(d)) if os.path.isdir(d) else []:
+        if n.endswith(".tmp"):
+            tmp.append(n)
+            continue
+        m = re.fullmatch(r"(\d{6})\.h5", n)
+        if not m:
+            continue
+        try:
+            with h5py.File(os.path.join(d, n), "r") as f:
+                g = f["fields/" + m.group(1)]
+                float(g.attrs["time"])
+                for k in g:
+                    g[k][()]
+            whole.append(m.group(1))
+        except Exception as e:  # noqa: BLE001
+            bad[n] = str(e)
+    return whole, bad, tmp

@@ -37,7 +37,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from runlib import check, finish, fresh, run, skip, small  # noqa: E402
+from runlib import check, finish, fresh, h5_datasets, run, skip, small, snapshot_files  # noqa: E402
 
 
 
@@ -52,13 +52,7 @@ from runlib import check, finish, fresh, run, skip, small  # noqa: E402
 
 
 def datasets(path, prefixes=("timeseries/", "particles/posts/position", "fields/")):
-    out = {}
-    with h5py.File(path, "r") as f:
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset) and name.startswith(prefixes):
-                out[name] = obj[()]
-        f.visititems(visit)
-    return out
+    return h5_datasets(path, prefixes)
 
 
 def series_state(path, torn_ok=False):
@@ -154,6 +148,20 @@ def case_kills(a):
             # a kill during a restart leaves the old file or the new one, never a broken one
             check(ok, f"{what}: run file opens, time series consistent ({rows} rows)"
                   f"{' ' + why if why else ''}")
+            # a snapshot file is renamed into place only when complete, and linked after that:
+            # every file in the folder reads back whole and every link of the run file resolves
+            whole, badf, tmps = snapshot_files(cut)
+            try:
+                with h5py.File(cut + ".h5", "r") as f:
+                    linked = sorted(f["fields"]) if "fields" in f else []
+            except Exception:  # noqa: BLE001
+                linked = []
+            dangling = [k for k in linked if k not in whole]
+            check(not badf and not dangling,
+                  f"{what}: {len(whole)} snapshot files read back whole, {len(linked)} links resolve"
+                  f"{', ' + str(len(tmps)) + ' .tmp (killed while writing one)' if tmps else ''}"
+                  + (f" (bad: {list(badf.items())[:2]}, dangling: {dangling[:4]})"
+                     if badf or dangling else ""))
         else:
             check(not os.path.exists(ck), f"{what}: no run file yet and no checkpoint")
         if os.path.exists(ck):
@@ -178,16 +186,19 @@ def case_kills(a):
     b_ck = open(cut + ".ckpt", "rb").read()
     check(a_ck == b_ck, f"final checkpoint bitwise identical to the uninterrupted run ({len(a_ck)} bytes)")
     da, db = datasets(ref + ".h5"), datasets(cut + ".h5")
-    # a snapshot torn by a kill is left out by the restart (known defect, driver/README.md
-    # crash consistency): reported, not failed; every dataset that is there must be equal
-    lost = sorted({k.split("/")[1] for k in da if k not in db and k.startswith("fields/")})
-    if lost:
-        print(f"NOTE  snapshots lost to a kill and left out by the restart: {lost}")
-    bad = [k for k in da if (k in db or not k.startswith("fields/")) and
-           (k not in db or da[k].dtype != db[k].dtype or not np.array_equal(da[k], db[k]))]
+    # every snapshot is there: a kill cannot damage a snapshot file that was complete
+    nsnap = len({k.split("/")[1] for k in da if k.startswith("fields/")})
+    bad = [k for k in da if k not in db or isinstance(db[k], str) or da[k].dtype != db[k].dtype
+           or not np.array_equal(da[k], db[k])]
     extra = [k for k in db if k not in da]
-    check(not bad and not extra, f"{len(da)} time-series/trajectory/snapshot datasets bitwise identical"
-          + (f" (differ: {bad[:4]}, extra: {extra[:4]})" if bad or extra else ""))
+    check(not bad and not extra, f"{len(da)} time-series/trajectory/snapshot datasets ({nsnap} "
+          "snapshots) bitwise identical" + (f" (differ: {bad[:4]}, extra: {extra[:4]})" if bad or extra else ""))
+    whole, badf, tmps = snapshot_files(cut)
+    with h5py.File(cut + ".h5", "r") as f:
+        linked = sorted(f["fields"])
+    check(whole == linked and not badf and not tmps,
+          f"the snapshot folder holds exactly the {len(linked)} linked snapshot files, no .tmp"
+          + ("" if whole == linked else f" (files {len(whole)}, links {len(linked)})"))
     ok, rows, why = series_state(cut + ".h5")
     check(ok and rows == 1001, f"time series complete: {rows} rows (1001 expected) {why}")
     xmf_ok = os.path.exists(cut + ".xmf") and not os.path.exists(cut + ".xmf.tmp")
@@ -196,18 +207,22 @@ def case_kills(a):
     except Exception:  # noqa: BLE001
         xmf_ok = False
     check(xmf_ok, "XDMF index parses, no .xmf.tmp left")
-    # a snapshot the checkpoint counts but the file has lost: the restart goes on without it
-    with h5py.File(cut + ".h5", "a") as f:
-        del f["fields/000001"]
+    # snapshots the checkpoint counts whose files are gone (000001 deleted) or unreadable
+    # (000002 cut to half its length): the restart goes on without them
+    os.unlink(cut + ".fields/000001.h5")
+    p2 = cut + ".fields/000002.h5"
+    with open(p2, "r+b") as fh:
+        fh.truncate(os.path.getsize(p2) // 2)
     rc, out, err = run(a.exe, "run", small(a.src), *FAST, "--output", cut, *COMMON,
                        "--restart", cut + ".ckpt", cwd=w)
     with h5py.File(cut + ".h5", "r") as f:
         left = sorted(f["fields"])
     xml = open(cut + ".xmf").read()
-    check(rc == 0 and "could not be read back" in err and "000001" not in left
-          and "fields/000001/" not in xml and "fields/000002/" in xml,
-          f"a lost snapshot: the restart warns and continues without it (rc {rc}, "
-          f"{len(left)} snapshots kept): {err.strip()[:160]}")
+    check(rc == 0 and "2 snapshot(s)" in err and "could not be read back" in err
+          and "000001" not in left and "000002" not in left and "fields/000001/" not in xml
+          and "fields/000002/" not in xml and "fields/000003/" in xml and len(left) == len(linked) - 2,
+          f"a missing and an unreadable snapshot file: the restart warns and continues without them "
+          f"(rc {rc}, {len(left)} of {len(linked)} snapshots kept): {err.strip()[:200]}")
 
 
 # ---- diskfull: run file / checkpoint on a tiny tmpfs -------------------------------------
@@ -260,7 +275,8 @@ def case_diskfull(a):
             # (HDF5 cannot roll back its space, but the file holds whole snapshots only):
             # compare the rows, the trajectories and every snapshot in the file
             import re
-            listed = sorted(set(re.findall(r"full\.h5:/?(fields/\d+)/", open(p + ".xmf").read())))
+            listed = sorted(set("fields/" + n for n in re.findall(
+                r"full\.fields/(\d{6})\.h5:/?fields/\d{6}/", open(p + ".xmf").read())))
             bad = []
             with h5py.File(p + ".h5", "r") as f:
                 names = ["timeseries/" + c for c in f["timeseries"]] + \
@@ -289,6 +305,11 @@ def case_diskfull(a):
                   f"no half-written snapshot left in /fields: {nsnap_file} in the file, all whole, "
                   f"{len(listed)} listed by the XDMF index (one more when the disk filled on the "
                   "index rewrite)")
+            whole, badf, tmps = snapshot_files(p)
+            check(not badf and not tmps and len(whole) - nsnap_file in (0, 1),
+                  f"no partial snapshot file: {len(whole)} files in full.fields/, all whole, no .tmp "
+                  "(one more than the links when the disk filled on the link)"
+                  + (f" (bad: {list(badf)[:3]}, tmp: {tmps})" if badf or tmps else ""))
         xmf = p + ".xmf"
         try:
             ET.parse(xmf)
@@ -297,10 +318,14 @@ def case_diskfull(a):
             xok = False
         check(xok and not os.path.exists(xmf + ".tmp"), "XDMF index still parses, no .xmf.tmp left")
         for f in os.listdir(mnt):
-            os.unlink(os.path.join(mnt, f))
-        # 2: a checkpoint (275 KB for small.ini) that does not fit
+            q = os.path.join(mnt, f)
+            shutil.rmtree(q) if os.path.isdir(q) else os.unlink(q)
+        # 2: a checkpoint (275 KB for small.ini) that does not fit. Without snapshots: each
+        # snapshot file (52 KB here) carries ~6 KB of HDF5 file overhead, and the run file with
+        # two of them and the XDMF rewrite already fill the 256 KiB before the first checkpoint
         p = os.path.join(mnt, "ck")
-        rc, out, err = run(a.exe, "run", small(a.src), "--output", p, *COMMON, cwd=w)
+        rc, out, err = run(a.exe, "run", small(a.src), "--set", "run.snapshot_interval=0 s",
+                           "--output", p, *COMMON, cwd=w)
         check(rc == 4 and p + ".ckpt" in err,
               f"checkpoint does not fit: exit 4 naming the .ckpt (rc {rc}: {err.strip()[:160]})")
         check(not os.path.exists(p + ".ckpt.tmp") and not os.path.exists(p + ".ckpt"),

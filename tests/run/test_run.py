@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from runlib import check, finish, fresh, run, small  # noqa: E402
+from runlib import check, finish, fresh, h5_datasets, run, small  # noqa: E402
 
 
 
@@ -128,13 +128,7 @@ def case_golden(a):
 
 # ---- threads: 1 and 2 threads give the same datasets bitwise -------------------------------
 def datasets(path):
-    out = {}
-    with h5py.File(path, "r") as f:
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
-                out[name] = obj[()]
-        f.visititems(visit)
-    return out
+    return h5_datasets(path)
 
 
 def case_threads(a):
@@ -227,12 +221,26 @@ def case_layout(a):
         xmf = open(prefix + ".xmf").read()
         refs = re.findall(r'Format="HDF">([^<]+)</DataItem>', xmf)
         check(len(refs) > 0, f"XDMF has {len(refs)} HDF references")
-        bad = []
+        bad, nfile = [], 0
         for r in refs:
             fn, path = r.split(":", 1)
-            if fn != "small.h5" or path.lstrip("/") not in f:
+            if fn == "small.h5":
+                ok = path.lstrip("/") in f
+            else:  # a snapshot file small.fields/NNNNNN.h5, the group /fields/NNNNNN inside
+                m = re.fullmatch(r"small\.fields/(\d{6})\.h5", fn)
+                ok = bool(m) and path.startswith("/fields/" + m.group(1) + "/")
+                if ok:
+                    nfile += 1
+                    with h5py.File(os.path.join(w, fn), "r") as g:
+                        ok = path.lstrip("/") in g
+            if not ok:
                 bad.append(r)
-        check(not bad, "every XDMF reference resolves" + (f" (bad: {bad[:3]})" if bad else ""))
+        check(not bad and nfile > 0, f"every XDMF reference resolves ({nfile} into the snapshot files)"
+              + (f" (bad: {bad[:3]})" if bad else ""))
+        links = [f["fields"].get(k, getlink=True) for k in f["fields"]]
+        check(all(isinstance(l, h5py.ExternalLink) and l.filename == f"small.fields/{k}.h5"
+                  and l.path == f"/fields/{k}" for k, l in zip(f["fields"], links)),
+              "/fields/NNNNNN are external links to small.fields/NNNNNN.h5:/fields/NNNNNN (relative)")
     ck = prefix + ".ckpt"
     check(os.path.exists(ck) and not os.path.exists(ck + ".tmp"), "checkpoint written, no .tmp left")
 
