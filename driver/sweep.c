@@ -14,6 +14,7 @@
 
 #include "clock.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -1402,6 +1403,23 @@ static void clear_case(const sw_run *r, const sw_case *k)
         unlink(p);
         free(p);
     }
+    /* its snapshot files PREFIX.fields/NNNNNN.h5 (and .tmp), then the folder */
+    char *d = case_path(r, k, ".fields");
+    DIR *dir = opendir(d);
+    if (dir) {
+        for (struct dirent *e; (e = readdir(dir));) {
+            size_t L = strlen(e->d_name);
+            if (e->d_name[0] == '.' || !((L > 3 && strcmp(e->d_name + L - 3, ".h5") == 0) ||
+                                         (L > 7 && strcmp(e->d_name + L - 7, ".h5.tmp") == 0)))
+                continue;
+            char *f = xprintf("%s/%s", d, e->d_name);
+            unlink(f);
+            free(f);
+        }
+        closedir(dir);
+        rmdir(d);
+    }
+    free(d);
 }
 
 static int mark(const sw_run *r, const sw_case *k, const char *ext, int code, const char *reason)
