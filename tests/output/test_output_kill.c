@@ -142,8 +142,8 @@ static int snapshot_reader_ok(const char *path, long i)
  * -2 (opened, but data missing or wrong). *file_lost / *link_lost /
  * *reader_lost: reported snapshots that do not read back from their files /
  * through the run file's links / with cp_flowfield_read. */
-static long check_file(const char *path, long reported, long snaps, int *file_lost, int *link_lost,
-                       int *reader_lost)
+static long check_file(const char *path, int latest_fmt, long reported, long snaps, int *file_lost,
+                       int *link_lost, int *reader_lost)
 {
     *file_lost = *link_lost = *reader_lost = 0;
     for (long i = 0; i < snaps; i++) {
@@ -151,7 +151,7 @@ static long check_file(const char *path, long reported, long snaps, int *file_lo
             (*file_lost)++;
             printf("  lost: snapshot file %ld of %ld reported\n", i, snaps);
         }
-        if (!snapshot_reader_ok(path, i)) {
+        if (!latest_fmt && !snapshot_reader_ok(path, i)) { /* latest: the file does not open */
             (*reader_lost)++;
             printf("  lost: snapshot %ld of %ld reported, for cp_flowfield_read\n", i, snaps);
         }
@@ -222,7 +222,7 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
         close(p[0]);
         if (snaps > max_snaps) max_snaps = snaps;
         int fl = 0, ll = 0, rl = 0;
-        long rows = check_file(path, reported, snaps, &fl, &ll, &rl);
+        long rows = check_file(path, latest, reported, snaps, &fl, &ll, &rl);
         if (reported == 0) {
             early++; /* killed before its first flushed row: nothing promised */
             continue;
