@@ -187,22 +187,49 @@ static void snap_open_why(hid_t file, const char *gname, char *what, size_t n)
     else snprintf(what, n, "cannot open snapshot /%s", gname);
 }
 
+/* The group of snapshot idx (gname = "fields/NNNNNN"). A group of the run file
+ * (older and hand-made files) is opened there. An external link is not
+ * traversed by HDF5, which would fall back on the current directory when the
+ * file is not next to the run file and could read another run's snapshot of
+ * that name: its file is opened relative to the run file's folder only. No
+ * link (a SIGKILL tore /fields): the snapshot file PREFIX.fields/NNNNNN.h5. */
+static hid_t open_snapshot(hid_t file, const char *path, long idx, const char *gname)
+{
+    H5L_info_t li;
+    char val[1200], sp[8600], dir[4200];
+    const char *target = NULL, *obj = NULL;
+    int have = H5Lexists(file, "fields", H5P_DEFAULT) > 0 && H5Lexists(file, gname, H5P_DEFAULT) > 0 &&
+               H5Lget_info(file, gname, &li, H5P_DEFAULT) >= 0;
+    H5Eclear2(H5E_DEFAULT);
+    if (have && li.type != H5L_TYPE_EXTERNAL) return H5Gopen2(file, gname, H5P_DEFAULT);
+    unsigned flags = 0;
+    if (have && li.u.val_size <= sizeof val && H5Lget_val(file, gname, val, sizeof val, H5P_DEFAULT) >= 0 &&
+        H5Lunpack_elink_val(val, li.u.val_size, &flags, &target, &obj) >= 0 && target && obj) {
+        snprintf(dir, sizeof dir, "%s", path);
+        char *slash = strrchr(dir, '/');
+        if (target[0] == '/') snprintf(sp, sizeof sp, "%s", target);
+        else if (slash) snprintf(sp, sizeof sp, "%.*s/%s", (int)(slash - dir), dir, target);
+        else snprintf(sp, sizeof sp, "%s", target);
+    } else {
+        if (have) return -1; /* an external link that cannot be read */
+        snap_dir(path, dir, sizeof dir);
+        snprintf(sp, sizeof sp, "%s/%06ld.h5", dir, idx);
+        obj = gname;
+    }
+    H5Eclear2(H5E_DEFAULT);
+    if (access(sp, R_OK) != 0) return -1;
+    hid_t sf = H5Fopen(sp, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (sf < 0) return -1;
+    hid_t g = H5Gopen2(sf, obj, H5P_DEFAULT);
+    H5Fclose(sf); /* weak close: the group keeps the file open */
+    return g;
+}
+
 static cp_status read_u(hid_t file, const char *path, cp_flowfield *f, cp_msg *msg)
 {
     char gname[32], what[400];
     snprintf(gname, sizeof gname, "fields/%06ld", f->snapshot);
-    hid_t g = H5Gopen2(file, gname, H5P_DEFAULT);
-    if (g < 0) { /* a link lost with a torn /fields: the snapshot file itself */
-        char sp[4300], dir[4200];
-        H5Eclear2(H5E_DEFAULT);
-        snap_dir(path, dir, sizeof dir);
-        snprintf(sp, sizeof sp, "%s/%06ld.h5", dir, f->snapshot);
-        hid_t sf = access(sp, R_OK) == 0 ? H5Fopen(sp, H5F_ACC_RDONLY, H5P_DEFAULT) : -1;
-        if (sf >= 0) {
-            g = H5Gopen2(sf, gname, H5P_DEFAULT);
-            H5Fclose(sf); /* weak close: the group keeps the file open */
-        }
-    }
+    hid_t g = open_snapshot(file, path, f->snapshot, gname);
     if (g < 0) {
         H5Eclear2(H5E_DEFAULT);
         snap_open_why(file, gname, what, sizeof what);

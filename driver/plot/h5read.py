@@ -135,7 +135,7 @@ class Run:
     def close(self):
         for sf in getattr(self, "_files", []):
             sf.close()
-        self._files = []
+        self._files, self._groups = [], {}
         self.f.close()
 
     # -- scenario lookups
@@ -291,24 +291,41 @@ class Run:
         return base + ".fields"
 
     def _snap_group(self, k):
-        """/fields/K: through the run file's link, else (a link lost when a kill tore the
-        run file's /fields; the snapshot files are written whole, tmp + rename) from the
-        snapshot file PREFIX.fields/K.h5 itself. None if neither opens."""
+        """/fields/K: a group of the run file (older or hand-made files); an external link's
+        file opened relative to the run file's folder only (HDF5 itself would also try the
+        current directory, which may hold another run's folder of that name); no link (a
+        kill tore the run file's /fields; the snapshot files are written whole, tmp +
+        rename): the snapshot file PREFIX.fields/K.h5. None if it does not open."""
+        cache = self.__dict__.setdefault("_groups", {})
+        if k not in cache:
+            cache[k] = self._open_snap_group(k)
+        return cache[k]
+
+    def _open_snap_group(self, k):
+        target, obj = os.path.join(self.snapshot_dir(), k + ".h5"), "fields/" + k
         try:
-            g = self.f.get("fields/" + k)
-            if isinstance(g, h5py.Group):
-                return g
+            g = self.f.get("fields")
+            link = g.get(k, getlink=True) if isinstance(g, h5py.Group) else None
         except (KeyError, OSError):
-            pass
-        p = os.path.join(self.snapshot_dir(), k + ".h5")
-        if not os.path.isfile(p):
+            link = None
+        if isinstance(link, h5py.ExternalLink):
+            fn = link.filename
+            target = fn if os.path.isabs(fn) else os.path.join(os.path.dirname(self.path), fn)
+            obj = link.path
+        elif link is not None:
+            try:
+                g = self.f.get("fields/" + k)
+                return g if isinstance(g, h5py.Group) else None
+            except (KeyError, OSError):
+                return None
+        if not os.path.isfile(target):
             return None
         try:
-            sf = h5py.File(p, "r")
+            sf = h5py.File(target, "r")
         except OSError:
             return None
         self._files = getattr(self, "_files", []) + [sf]
-        g = sf.get("fields/" + k)
+        g = sf.get(obj)
         return g if isinstance(g, h5py.Group) else None
 
     def snapshots(self):

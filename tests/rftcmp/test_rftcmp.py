@@ -121,9 +121,9 @@ def main():
     # 3. refused inputs
     data = open(sim, "rb").read()
 
-    def refused(name, what, want="flow file", code=4, extra=()):
+    def refused(name, what, want="flow file", code=4, extra=(), cwd=w):
         rc, out, err = run(a.exe, "rft", ini, "--flow", name, "--output",
-                           os.path.join(w, "bad"), "--no-plot", *extra, cwd=w)
+                           os.path.join(w, "bad"), "--no-plot", *extra, cwd=cwd)
         check(rc == code and want in err and "Traceback" not in err,
               "%s: exit %d (%d), '%s' in: %s" % (what, code, rc, want, err.strip()[:160]))
 
@@ -184,6 +184,53 @@ def main():
     def no_attrs(f):
         del f.attrs["cells"]
     refused(variant("noattr.h5", no_attrs), "no root attribute cells", "not a chemopost run file")
+
+    # the run file's /fields links lost (a SIGKILL can tear them; the snapshot files are
+    # whole): the readers take the snapshots from the files PREFIX.fields/NNNNNN.h5
+    def no_links(f):
+        del f["fields"]
+    nl = variant("nolinks.h5", no_links)
+    rc, out, err = run(a.exe, "rft", ini, "--flow", nl, "--snapshot", "1", "--set", "run.duration=1 s",
+                       "--output", os.path.join(w, "rft_nolinks"), "--no-plot", cwd=w)
+    check(rc == 0 and "snapshot 000001 of %d" % nsnap in out,
+          "run file without /fields links: rft reads snapshot 1 from its file (rc %d) %s"
+          % (rc, err.strip()[:160]))
+    sys.path.insert(0, os.path.join(a.src, "driver", "plot"))
+    import h5read  # noqa: E402
+    r0, r1 = h5read.open_run(sim), h5read.open_run(nl)
+    s0, s1 = r0.snapshots(), r1.snapshots()
+    same = s0 == s1 and len(s0) == nsnap and all(
+        np.array_equal(r0.field(k, "u"), r1.field(k, "u")) for k, _ in s0)
+    r0.close()
+    r1.close()
+    check(same, "plot/h5read.py: the same %d snapshots and u through the links and from the files"
+          % len(s0))
+    # a run file copied without its snapshot folder: refused naming the missing file, from
+    # its own folder and from w, whose sim.fields (the original's) HDF5's own link traversal
+    # would pick up as a fallback relative to the current directory: chemopost's reader
+    # opens a link's file relative to the run file's folder only
+    lone = os.path.join(w, "lone")
+    shutil.rmtree(lone, ignore_errors=True)
+    os.makedirs(lone)
+    shutil.copy(sim, os.path.join(lone, "sim.h5"))
+    refused(os.path.join(lone, "sim.h5"), "run file without its snapshot folder",
+            "sim.fields/%06d.h5" % (nsnap - 1), cwd=lone)
+    refused(os.path.join(lone, "sim.h5"), "run file without its snapshot folder, read from the "
+            "folder of the original", "sim.fields/%06d.h5" % (nsnap - 1))
+    here = os.getcwd()
+    os.chdir(w)  # what HDF5 itself does, from w
+    try:
+        with h5py.File(os.path.join(lone, "sim.h5"), "r") as f, h5py.File(sim, "r") as g:
+            k = "fields/%06d/u" % (nsnap - 1)
+            h5_fallback = np.array_equal(f[k][...], g[k][...])
+    except KeyError:
+        h5_fallback = False
+    finally:
+        os.chdir(here)
+    check(h5_fallback, "(h5py from w follows the lone copy's link into w/sim.fields: documented)")
+    rl = h5read.open_run(os.path.join(lone, "sim.h5"))
+    check(rl.snapshots() == [], "plot/h5read.py: the lone copy has no snapshots (%d)" % len(rl.snapshots()))
+    rl.close()
 
     refused(sim, "unknown post", "no post 'nosuch'", code=1, extra=("--post", "nosuch"))
     rc, out, err = run(a.exe, "rft", ini, cwd=w)
