@@ -119,19 +119,27 @@ def _sample(u, n, dx, origin, x):
 
 
 def probe(path, xy, zs, png):
-    import h5py
+    import os
     import numpy as np
-    with h5py.File(path, "r") as f:
+    # the snapshots through driver/plot/h5read.py: /fields/NNNNNN link to the snapshot files
+    # PREFIX.fields/NNNNNN.h5, opened relative to the run file's folder
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plot"))
+    import h5read
+    r = h5read.open_run(path)
+    try:
+        f = r.f
         n = [int(v) for v in f.attrs["cells"]]
         dx = float(f.attrs["dx"])
         origin = np.array(f.attrs.get("origin", np.zeros(3)), float)
-        names = sorted(k for k in f["fields"].keys() if len(k) == 6 and k.isdigit())
-        t = np.array([float(f["fields"][k].attrs["time"]) for k in names])
-        U = np.zeros((len(names), len(zs), 3))
-        for i, k in enumerate(names):
-            u = f["fields"][k]["u"][...]
+        snaps = r.snapshots()
+        t = np.array([tk for _, tk in snaps])
+        U = np.zeros((len(snaps), len(zs), 3))
+        for i, (k, _) in enumerate(snaps):
+            u = r.field(k, "u")
             for j, z in enumerate(zs):
                 U[i, j] = _sample(u, n, dx, origin, (xy[0], xy[1], z))
+    finally:
+        r.close()
     print("probe: %s, %d snapshots from %g s to %g s, site (%.4g, %.4g) mm"
           % (path, len(t), t[0], t[-1], xy[0] * MM, xy[1] * MM))
     res = []

@@ -51,9 +51,22 @@ check(np.array_equal(ts["time"][:], 10.0 * np.arange(6)), "time values")
 check(ts["u_mean"].attrs["unit"] == "m/s" and ts["C_mean.H2O2"].attrs["unit"] == "mM",
       "units as attributes")
 
-# fields
+# fields: /fields/NNNNNN are external links to the snapshot files run.fields/NNNNNN.h5
 fl = f["fields"]
 check(sorted(fl.keys()) == ["000000", "000001"], "two snapshot groups")
+links = {k: fl.get(k, getlink=True) for k in fl}
+check(all(isinstance(l, h5py.ExternalLink) and l.filename == "run.fields/%s.h5" % k
+          and l.path == "/fields/%s" % k for k, l in links.items()),
+      "/fields/NNNNNN: external links to run.fields/NNNNNN.h5:/fields/NNNNNN (relative)")
+sdir = os.path.join(os.path.dirname(path), "run.fields")
+check(sorted(os.listdir(sdir)) == ["000000.h5", "000001.h5"], "run.fields/ holds the two snapshot files only")
+with h5py.File(os.path.join(sdir, "000001.h5"), "r") as sf:
+    check(sf.attrs["run_file"] == "run.h5" and sf.attrs["snapshot"] == 1
+          and list(sf["fields"].keys()) == ["000001"],
+          "snapshot file: root attributes run_file, snapshot; the group /fields/000001")
+    g = sf["fields/000001"]
+    check(g.attrs["time"] == 30.0 and sorted(g.keys()) == ["C.H2O2", "bead_position", "rho", "u"],
+          "snapshot file: its group holds time and the datasets")
 s1 = fl["000001"]
 check(s1.attrs["time"] == 30.0 and s1.attrs["step"] == 300, "snapshot time and step")
 u = s1["u"]
