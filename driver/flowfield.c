@@ -68,6 +68,7 @@ void cp_flowfield_free(cp_flowfield *f)
     free(f->ux);
     free(f->uy);
     free(f->uz);
+    free(f->ids);
     memset(f, 0, sizeof *f);
 }
 
@@ -124,7 +125,13 @@ static void set_add(snap_set *s, long v)
 static cp_status scan_fields(hid_t file, const char *path, snap_set *set, cp_msg *msg)
 {
     memset(set, 0, sizeof *set);
-    int have_group = H5Lexists(file, "fields", H5P_DEFAULT) > 0;
+    char dir[4200];
+    snap_dir(path, dir, sizeof dir);
+    DIR *d = opendir(dir);
+    /* With a snapshot folder, its files are the list and /fields is not read:
+     * HDF5 1.10 can crash (not fail) listing a /fields group torn by a kill
+     * (a segfault in H5Lget_name_by_idx, tests/output/test_output_kill.c). */
+    int have_group = !d && H5Lexists(file, "fields", H5P_DEFAULT) > 0;
     hid_t g = have_group ? H5Gopen2(file, "fields", H5P_DEFAULT) : -1;
     H5G_info_t gi;
     if (g >= 0 && H5Gget_info(g, &gi) >= 0) {
@@ -138,9 +145,6 @@ static cp_status scan_fields(hid_t file, const char *path, snap_set *set, cp_msg
     }
     if (g >= 0) H5Gclose(g);
     H5Eclear2(H5E_DEFAULT);
-    char dir[4200];
-    snap_dir(path, dir, sizeof dir);
-    DIR *d = opendir(dir);
     if (d) {
         for (struct dirent *e; (e = readdir(d));) {
             long v;
@@ -187,6 +191,23 @@ static void snap_open_why(hid_t file, const char *gname, char *what, size_t n)
     else snprintf(what, n, "cannot open snapshot /%s", gname);
 }
 
+/* As snap_open_why, without touching the run file's /fields when the snapshot
+ * folder exists (a torn /fields can crash HDF5: scan_fields). */
+static void snap_fail_why(hid_t file, const char *path, long idx, const char *gname, char *what,
+                          size_t n)
+{
+    char dir[4200];
+    snap_dir(path, dir, sizeof dir);
+    DIR *d = opendir(dir);
+    if (!d) {
+        snap_open_why(file, gname, what, n);
+        return;
+    }
+    closedir(d);
+    snprintf(what, n, "cannot open snapshot /%s: its snapshot file '%s/%06ld.h5' is missing, "
+             "truncated or damaged", gname, dir, idx);
+}
+
 /* The group of snapshot idx (gname = "fields/NNNNNN"). A group of the run file
  * (older and hand-made files) is opened there. An external link is not
  * traversed by HDF5, which would fall back on the current directory when the
@@ -198,6 +219,17 @@ static hid_t open_snapshot(hid_t file, const char *path, long idx, const char *g
     H5L_info_t li;
     char val[1200], sp[8600], dir[4200];
     const char *target = NULL, *obj = NULL;
+    /* the snapshot file itself when it exists: the run file's /fields is not
+     * touched (a kill can tear it, and HDF5 may crash on it; scan_fields) */
+    snap_dir(path, dir, sizeof dir);
+    snprintf(sp, sizeof sp, "%s/%06ld.h5", dir, idx);
+    if (access(sp, R_OK) == 0) {
+        hid_t sf = H5Fopen(sp, H5F_ACC_RDONLY, H5P_DEFAULT);
+        if (sf < 0) return -1;
+        hid_t g = H5Gopen2(sf, gname, H5P_DEFAULT);
+        H5Fclose(sf); /* weak close: the group keeps the file open */
+        return g;
+    }
     int have = H5Lexists(file, "fields", H5P_DEFAULT) > 0 && H5Lexists(file, gname, H5P_DEFAULT) > 0 &&
                H5Lget_info(file, gname, &li, H5P_DEFAULT) >= 0;
     H5Eclear2(H5E_DEFAULT);
@@ -227,12 +259,12 @@ static hid_t open_snapshot(hid_t file, const char *path, long idx, const char *g
 
 static cp_status read_u(hid_t file, const char *path, cp_flowfield *f, cp_msg *msg)
 {
-    char gname[32], what[400];
+    char gname[32], what[4800];
     snprintf(gname, sizeof gname, "fields/%06ld", f->snapshot);
     hid_t g = open_snapshot(file, path, f->snapshot, gname);
     if (g < 0) {
         H5Eclear2(H5E_DEFAULT);
-        snap_open_why(file, gname, what, sizeof what);
+        snap_fail_why(file, path, f->snapshot, gname, what, sizeof what);
         return ff_fail(msg, path, what, 0);
     }
     double v;
@@ -379,7 +411,7 @@ cp_status cp_flowfield_read(const char *path, long snapshot, cp_flowfield *f, cp
     f->n_snapshots = count;
     f->snapshot = snapshot < 0 ? last : snapshot;
     int found = bsearch(&f->snapshot, set.v, (size_t)set.n, sizeof *set.v, cmp_long) != NULL;
-    free(set.v);
+    f->ids = set.v;
     if (!found) {
         snprintf(what, sizeof what, "no snapshot %06ld (the file has %ld, the last is %06ld)",
                  f->snapshot, count, last);
@@ -405,6 +437,7 @@ void cp_flowseq_free(cp_flowseq *s)
     cp_flowfield_free(&s->b);
     free(s->path);
     free(s->times);
+    free(s->ids);
     memset(s, 0, sizeof *s);
 }
 
@@ -434,13 +467,14 @@ static cp_status seq_load(cp_flowseq *s, long k, cp_msg *msg)
         cp_flowfield_free(&s->a);
         cp_flowfield_free(&s->b);
         s->k = -1;
-        if ((st = cp_flowfield_read(s->path, k, &s->a, msg)) != CP_OK) return st;
+        if ((st = cp_flowfield_read(s->path, s->ids[k], &s->a, msg)) != CP_OK) return st;
     }
     s->k = -1;
-    if ((st = cp_flowfield_read(s->path, k + 1, &s->b, msg)) != CP_OK) return st;
+    if ((st = cp_flowfield_read(s->path, s->ids[k + 1], &s->b, msg)) != CP_OK) return st;
     if (s->a.time != s->times[k] || s->b.time != s->times[k + 1])
         return cp_fail(msg, CP_ERR_IO, "flow file '%s': snapshot %06ld or %06ld changed since it was "
-                       "opened (time %g s, was %g s)", s->path, k, k + 1, s->b.time, s->times[k + 1]);
+                       "opened (time %g s, was %g s)", s->path, s->ids[k], s->ids[k + 1], s->b.time,
+                       s->times[k + 1]);
     seq_grid(&s->a, &s->ga);
     seq_grid(&s->b, &s->gb);
     s->k = k;
@@ -453,13 +487,18 @@ cp_status cp_flowseq_open(const char *path, cp_flowseq *s, cp_msg *msg)
     memset(s, 0, sizeof *s);
     s->k = -1;
     cp_flowfield f;
-    cp_status st = cp_flowfield_read(path, 0, &f, msg);
+    cp_status st = cp_flowfield_read(path, -1, &f, msg); /* the last one, and the list */
     if (st != CP_OK) return st;
     const long n = f.n_snapshots;
+    long *ids = f.ids;
+    f.ids = NULL;
     cp_flowfield_free(&f);
-    if (n < 2)
+    if (n < 2) {
+        free(ids);
         return cp_fail(msg, CP_ERR_IO, "flow file '%s': %ld snapshot; a time-dependent flow needs at "
                        "least two (set [run] snapshot_interval)", path, n);
+    }
+    s->ids = ids;
     s->path = malloc(strlen(path) + 1);
     s->times = malloc((size_t)n * sizeof *s->times);
     if (!s->path || !s->times) {
@@ -470,7 +509,7 @@ cp_status cp_flowseq_open(const char *path, cp_flowseq *s, cp_msg *msg)
     s->n = n;
     /* every snapshot once: checked, its time, the largest |u| */
     for (long k = 0; k < n; k++) {
-        if ((st = cp_flowfield_read(path, k, &f, msg)) != CP_OK) {
+        if ((st = cp_flowfield_read(path, ids[k], &f, msg)) != CP_OK) {
             cp_flowseq_free(s);
             return st;
         }
@@ -485,14 +524,14 @@ cp_status cp_flowseq_open(const char *path, cp_flowseq *s, cp_msg *msg)
         if (!isfinite(tk)) {
             cp_flowseq_free(s);
             return cp_fail(msg, CP_ERR_IO, "flow file '%s': snapshot %06ld has no time attribute: a "
-                           "time-dependent flow needs the time of every snapshot", path, k);
+                           "time-dependent flow needs the time of every snapshot", path, ids[k]);
         }
         if (k > 0 && !(tk > s->times[k - 1])) {
             double tp = s->times[k - 1];
             cp_flowseq_free(s);
             return cp_fail(msg, CP_ERR_IO, "flow file '%s': snapshot %06ld at t = %.9g s does not "
-                           "follow snapshot %06ld at t = %.9g s: the times must increase", path, k,
-                           tk, k - 1, tp);
+                           "follow snapshot %06ld at t = %.9g s: the times must increase", path,
+                           ids[k], tk, ids[k - 1], tp);
         }
         s->times[k] = tk;
         if (um > s->u_max || k == 0) {

@@ -23,6 +23,8 @@ typedef struct {
     double origin[3];   /* m, the chamber corner                              */
     long snapshot;      /* the snapshot read (NNNNNN)                          */
     long n_snapshots;   /* snapshots in the file                               */
+    long *ids;          /* their numbers NNNNNN, ascending (n_snapshots; a
+                           restart that left a damaged snapshot out leaves a gap) */
     double time;        /* s, its time attribute (NaN if absent)               */
     long step;          /* its step attribute (-1 if absent)                   */
     double u_max;       /* largest |u| over the cells, m/s                     */
@@ -50,7 +52,9 @@ void cp_flowfield_free(cp_flowfield *f);
  */
 typedef struct {
     char *path;
-    long n;             /* snapshots 000000 .. n-1, all of them               */
+    long n;             /* snapshots in the file, all of them                 */
+    long *ids;          /* their numbers, ascending (gaps allowed: the flow is
+                           linear in time across a snapshot left out)         */
     double *times;      /* s, their time attributes, strictly increasing      */
     double u_max;       /* largest |u| over every cell of every snapshot      */
     double u_max_time;  /* s, the snapshot where it occurs                    */
@@ -62,7 +66,7 @@ typedef struct {
 } cp_flowseq;
 
 /* Open the run file path as a sequence: reads every snapshot once (each
- * checked as by cp_flowfield_read), then holds snapshots 0 and 1 at t = t_0.
+ * checked as by cp_flowfield_read), then holds the first two at t = t_0.
  * Errors: CP_ERR_IO as cp_flowfield_read (the message names the snapshot),
  * and also if the file has fewer than two snapshots, a snapshot without a
  * time attribute, or times that do not increase; CP_ERR_NOMEM. On error *s

@@ -1242,7 +1242,13 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
      * unreadable is dropped: the run goes on without it (counted in o->lost,
      * listed by no XDMF entry) instead of refusing to continue the whole run. */
     if (s == CP_OK && snapshots > 0) {
-        hid_t SF = H5Lexists(src, "fields", H5P_DEFAULT) > 0 ? H5Gopen2(src, "fields", H5P_DEFAULT) : -1;
+        /* the old file's /fields only for a run file of an earlier chemopost (no
+         * snapshot folder): HDF5 1.10 can crash, not fail, on a /fields torn by a kill */
+        struct stat dst_st;
+        const int have_dir = stat(o->snapdir, &dst_st) == 0 && S_ISDIR(dst_st.st_mode);
+        hid_t SF = !have_dir && H5Lexists(src, "fields", H5P_DEFAULT) > 0
+                       ? H5Gopen2(src, "fields", H5P_DEFAULT)
+                       : -1;
         hid_t DF = H5Gcreate2(dst, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
         if (DF < 0) s = h5_fail(msg, tmp, "creating /fields");
         for (long i = 0; s == CP_OK && i < snapshots; i++) {

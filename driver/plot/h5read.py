@@ -303,6 +303,10 @@ class Run:
 
     def _open_snap_group(self, k):
         target, obj = os.path.join(self.snapshot_dir(), k + ".h5"), "fields/" + k
+        if os.path.isdir(self.snapshot_dir()):
+            # the snapshot folder exists: its files are read and the run file's /fields is
+            # not touched (a kill can tear it, and HDF5 1.10 may crash, not fail, on it)
+            return self._open_file_group(target, obj)
         try:
             g = self.f.get("fields")
             link = g.get(k, getlink=True) if isinstance(g, h5py.Group) else None
@@ -318,6 +322,9 @@ class Run:
                 return g if isinstance(g, h5py.Group) else None
             except (KeyError, OSError):
                 return None
+        return self._open_file_group(target, obj)
+
+    def _open_file_group(self, target, obj):
         if not os.path.isfile(target):
             return None
         try:
@@ -329,18 +336,22 @@ class Run:
         return g if isinstance(g, h5py.Group) else None
 
     def snapshots(self):
-        """[(name, time s)] of the snapshots NNNNNN in order: the members of /fields and
-        the snapshot files PREFIX.fields/NNNNNN.h5; one that opens neither way is left out."""
+        """[(name, time s)] of the snapshots NNNNNN in order: the snapshot files
+        PREFIX.fields/NNNNNN.h5, or without that folder the members of /fields; one that
+        does not open is left out."""
         names = set()
-        try:
-            g = self.f.get("fields")
-            if isinstance(g, h5py.Group):
-                names.update(k for k in g.keys() if re.fullmatch(r"\d{6}", k))
-        except (KeyError, OSError):
-            pass
         d = self.snapshot_dir()
         if os.path.isdir(d):
+            # the folder's files are the list; /fields is listed only without a folder
+            # (older and hand-made files): a torn /fields can crash HDF5
             names.update(n[:6] for n in os.listdir(d) if re.fullmatch(r"\d{6}\.h5", n))
+        else:
+            try:
+                g = self.f.get("fields")
+                if isinstance(g, h5py.Group):
+                    names.update(k for k in g.keys() if re.fullmatch(r"\d{6}", k))
+            except (KeyError, OSError):
+                pass
         out = []
         for k in sorted(names):
             grp = self._snap_group(k)

@@ -179,12 +179,35 @@ static long check_file(const char *path, int latest_fmt, long reported, long sna
         H5Sget_simple_extent_dims(sp, vd, NULL);
         H5Sclose(sp);
         if ((long)vd[0] < reported) result = -2;
-        for (long i = 0; result >= 0 && i < snaps; i++)
-            if (!snapshot_ok(f, i)) {
-                (*link_lost)++;
-                printf("  lost: link /fields/%06ld of %ld reported (rows %ld reported, %ld in the "
-                       "file)\n", i, snaps, reported, (long)n);
+        /* The links through the run file's /fields, in a child process: HDF5 1.10 can crash
+         * (segfault, not fail) traversing a /fields group torn by the kill (seen in
+         * H5Lget_name_by_idx, 1 in ~6 runs of this test); a crash counts every link lost.
+         * chemopost's readers do not touch /fields when the snapshot folder exists. */
+        if (result >= 0 && snaps > 0) {
+            fflush(stdout);
+            pid_t pid = fork();
+            if (pid == 0) {
+                int lost = 0;
+                for (long i = 0; i < snaps; i++)
+                    if (!snapshot_ok(f, i)) {
+                        lost++;
+                        printf("  lost: link /fields/%06ld of %ld reported (rows %ld reported, "
+                               "%ld in the file)\n", i, snaps, reported, (long)n);
+                    }
+                fflush(stdout);
+                _exit(lost > 250 ? 250 : lost);
             }
+            int wst = 0;
+            if (pid < 0 || waitpid(pid, &wst, 0) != pid) {
+                *link_lost += (int)snaps;
+            } else if (WIFEXITED(wst)) {
+                *link_lost += WEXITSTATUS(wst);
+            } else {
+                *link_lost += (int)snaps;
+                printf("  lost: HDF5 crashed (signal %d) traversing the torn /fields links\n",
+                       WIFSIGNALED(wst) ? WTERMSIG(wst) : -1);
+            }
+        }
     }
     if (d >= 0) H5Dclose(d);
     if (v >= 0) H5Dclose(v);

@@ -16,6 +16,8 @@ time. Trilinear interpolation in space reproduces a field linear in z exactly
    gives the same filament to round-off (tolerance 1e-9 relative on the tip:
    round-off of the interpolation, 1e-16, carried through ~100 implicit
    steps);
+   the same three snapshots numbered 0, 2, 3 (a gap, as a restart leaves
+   when it drops a damaged snapshot) give bitwise the same filament;
 3. two equal snapshots give bitwise the frozen-flow result (--snapshot 0);
 4. refused: --snapshot with --time-dependent (exit 2), one snapshot, a
    snapshot without time, times that do not increase (exit 4), a flow that
@@ -40,8 +42,9 @@ T = 3.34                   # small.ini's duration
 G0, G1 = 0.02, 0.2         # shear rate at t = 0 and t = T, 1/s
 
 
-def write_flow(path, times, rates, time_attr=True):
-    """A run-file-like flow: u_x = rate_k * z at cell centres for snapshot k."""
+def write_flow(path, times, rates, time_attr=True, ids=None):
+    """A run-file-like flow: u_x = rate_k * z at cell centres for snapshot k
+    (numbered ids[k], default k)."""
     nx, ny, nz = CELLS
     z = (np.arange(nz) + 0.5) * DX
     with h5py.File(path, "w") as f:
@@ -50,7 +53,7 @@ def write_flow(path, times, rates, time_attr=True):
         f.attrs["origin"] = np.zeros(3)
         f.attrs["size"] = np.array(CELLS, float) * DX
         for k, (t, g) in enumerate(zip(times, rates)):
-            grp = f.create_group("fields/%06d" % k)
+            grp = f.create_group("fields/%06d" % (ids[k] if ids else k))
             if time_attr:
                 grp.attrs["time"] = float(t)
             grp.attrs["step"] = k
@@ -117,6 +120,17 @@ def main():
     L = at["L_m"]
     check(rc == 0 and d < 1e-9 * L, "two vs three snapshots (linear in time): tips agree to "
           "%.2e L (tolerance 1e-9 L)" % (d / L))
+
+    # 2b. a gap in the numbering (a restart that left a damaged snapshot out):
+    # snapshots 000000, 000002, 000003 at the times of `three` give bitwise
+    # the same filament
+    gap = os.path.join(w, "gap.h5")
+    write_flow(gap, [0, T / 2, T], [G0, rate(T / 2), G1], ids=[0, 2, 3])
+    rc, out, err = rft(gap, "tdg", "--time-dependent")
+    sg = series(os.path.join(w, "tdg.h5"))
+    check(rc == 0 and sg["attrs"]["snapshots_used"] == 3 and
+          all(np.array_equal(sg["post.passive.tip_" + c], s3["post.passive.tip_" + c]) for c in "xyz"),
+          "snapshots 0, 2, 3 (a gap): exit %d, bitwise the result of 0, 1, 2 %s" % (rc, err.strip()[-200:]))
 
     # 3. equal snapshots = the frozen flow, bitwise
     same = os.path.join(w, "same.h5")
