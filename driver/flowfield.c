@@ -1,5 +1,6 @@
 /* flowfield.c — one snapshot's velocity field from a chemopost run file. */
 #include "flowfield.h"
+#include "output.h"
 
 #include <errno.h>
 #include <math.h>
@@ -72,15 +73,10 @@ void cp_flowfield_free(cp_flowfield *f)
     memset(f, 0, sizeof *f);
 }
 
-/* The snapshot folder of run file path: PREFIX.fields for PREFIX.h5 / PREFIX.hdf5, else
- * path + ".fields" (as driver/output.c names it). */
+/* The snapshot folder of run file path (PREFIX.fields, as driver/output.c names it). */
 static void snap_dir(const char *path, char *out, size_t n)
 {
-    size_t L = strlen(path);
-    if (L > 3 && strcmp(path + L - 3, ".h5") == 0) snprintf(out, n, "%.*s.fields", (int)(L - 3), path);
-    else if (L > 5 && strcmp(path + L - 5, ".hdf5") == 0)
-        snprintf(out, n, "%.*s.fields", (int)(L - 5), path);
-    else snprintf(out, n, "%s.fields", path);
+    cp_output_sibling(path, ".fields", out, n);
 }
 
 /* 1 if name is NNNNNN (six digits) followed by suffix; *v its number */

@@ -405,23 +405,14 @@ static cp_status write_h5md(cp_output *o, const cp_output_info *in, cp_msg *msg)
     return CP_OK;
 }
 
-static void xmf_path(const char *path, char *out, size_t n)
+void cp_output_sibling(const char *path, const char *suffix, char *out, size_t n)
 {
     size_t L = strlen(path);
-    if (L > 3 && strcmp(path + L - 3, ".h5") == 0) snprintf(out, n, "%.*s.xmf", (int)(L - 3), path);
+    if (L > 3 && strcmp(path + L - 3, ".h5") == 0)
+        snprintf(out, n, "%.*s%s", (int)(L - 3), path, suffix);
     else if (L > 5 && strcmp(path + L - 5, ".hdf5") == 0)
-        snprintf(out, n, "%.*s.xmf", (int)(L - 5), path);
-    else snprintf(out, n, "%s.xmf", path);
-}
-
-/* the snapshot folder: PREFIX.fields for PREFIX.h5 (or PREFIX.hdf5), else path + ".fields" */
-static void snap_dir_path(const char *path, char *out, size_t n)
-{
-    size_t L = strlen(path);
-    if (L > 3 && strcmp(path + L - 3, ".h5") == 0) snprintf(out, n, "%.*s.fields", (int)(L - 3), path);
-    else if (L > 5 && strcmp(path + L - 5, ".hdf5") == 0)
-        snprintf(out, n, "%.*s.fields", (int)(L - 5), path);
-    else snprintf(out, n, "%s.fields", path);
+        snprintf(out, n, "%.*s%s", (int)(L - 5), path, suffix);
+    else snprintf(out, n, "%s%s", path, suffix);
 }
 
 static cp_status write_xmf(cp_output *o, cp_msg *msg);
@@ -436,10 +427,10 @@ static cp_status output_new(const char *path, const cp_output_info *in, cp_outpu
     if (!o) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
     o->file = o->pos_value = o->pos_step = o->pos_time = -1;
     snprintf(o->path, sizeof o->path, "%s", path);
-    xmf_path(path, o->xmf, sizeof o->xmf);
+    cp_output_sibling(path, ".xmf", o->xmf, sizeof o->xmf);
     const char *base = strrchr(path, '/');
     snprintf(o->h5name, sizeof o->h5name, "%s", base ? base + 1 : path);
-    snap_dir_path(path, o->snapdir, sizeof o->snapdir);
+    cp_output_sibling(path, ".fields", o->snapdir, sizeof o->snapdir);
     base = strrchr(o->snapdir, '/');
     snprintf(o->snapname, sizeof o->snapname, "%s", base ? base + 1 : o->snapdir);
     memcpy(o->n, in->n, sizeof o->n);

@@ -92,6 +92,11 @@ typedef struct {
  * system, disk full). */
 cp_status cp_output_check_writable(const char *path, cp_msg *msg);
 
+/* The name beside run file path: PREFIX + suffix for PREFIX.h5 or PREFIX.hdf5,
+ * else path + suffix. The XDMF index is (path, ".xmf"), the snapshot folder
+ * (path, ".fields"); every reader and writer derives them here. */
+void cp_output_sibling(const char *path, const char *suffix, char *out, size_t n);
+
 /* Create the run file path (and path with .h5 replaced by .xmf, or + ".xmf"),
  * write the root attributes, /parameters and, with posts, /h5md and
  * /particles. The file is built as path.creating.tmp and renamed to path by
