@@ -518,16 +518,18 @@ cp_status cp_flowseq_open(const char *path, cp_flowseq *s, cp_msg *msg)
                            "then %ld)", path, n, nk);
         }
         if (!isfinite(tk)) {
+            const long id = ids[k]; /* ids is freed with s */
             cp_flowseq_free(s);
             return cp_fail(msg, CP_ERR_IO, "flow file '%s': snapshot %06ld has no time attribute: a "
-                           "time-dependent flow needs the time of every snapshot", path, ids[k]);
+                           "time-dependent flow needs the time of every snapshot", path, id);
         }
         if (k > 0 && !(tk > s->times[k - 1])) {
-            double tp = s->times[k - 1];
+            const double tp = s->times[k - 1];
+            const long id = ids[k], idp = ids[k - 1];
             cp_flowseq_free(s);
             return cp_fail(msg, CP_ERR_IO, "flow file '%s': snapshot %06ld at t = %.9g s does not "
                            "follow snapshot %06ld at t = %.9g s: the times must increase", path,
-                           ids[k], tk, ids[k - 1], tp);
+                           id, tk, idp, tp);
         }
         s->times[k] = tk;
         if (um > s->u_max || k == 0) {

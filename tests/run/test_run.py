@@ -112,10 +112,12 @@ def case_golden(a):
     if rcols != cols:
         return
     check(rdat.shape[0] == len(data["time"]), f"{rdat.shape[0]} rows as the reference")
-    # double: 1e-12 relative (the same code and compiler should give the same bits; the
-    # margin absorbs another -march). float: 1e-4 of the column's largest magnitude.
+    # double: 1e-10 relative. The Release build that wrote the file gives the same bits;
+    # other flags do not (the Asan build, -O1 and other FMA contraction: u_max, a maximum
+    # over cells of the k_s = 2 scene, differed by 2.3e-12 in CI, 2026-12-13), and the
+    # margin absorbs another -march. float: 1e-4 of the column's largest magnitude.
     flt = "(float)" in run(a.exe, "--version")[1]
-    tol = 1e-4 if flt else 1e-12
+    tol = 1e-4 if flt else 1e-10
     worst = 0.0
     for k, c in enumerate(cols):
         r = rdat[:, k]
