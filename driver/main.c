@@ -749,7 +749,7 @@ static int cmd_run(int argc, char **argv)
         n = cpl->step;
 
         st = cp_coupled_check(cpl, RHO_MIN, RHO_MAX, &m);
-        if (st == CP_OK) st = cp_sim_check_reynolds(&r.sim, &m); /* cell Re; Re(s) */
+        if (st == CP_OK) st = cp_sim_check_reynolds(&r.sim, &m); /* stokes_scale > 1 only */
         if (st != CP_OK) {
             if (!o.quiet && progress_shown && tty) fputc('\n', stderr);
             fprintf(stderr, "chemopost: the run became unstable at step %ld (t = %.6g s): %s\n", n,

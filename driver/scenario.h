@@ -108,15 +108,6 @@
  * has what that does to the observables). */
 #define CP_STOKES_RE_MAX 0.1
 
-/* Largest cell Reynolds number max |u| dx / nu (lattice: max |u| / nu) a run
- * may reach. Beyond it the LBM stays stable but is no longer accurate near
- * tau = 1/2: perf/stability_map.py measured TRT body-force ducts at tau =
- * 0.5008 ending 4 % below the Stokes solution at u dx/nu = 8.7, 26 % at 26,
- * 35 % at 36, all finite and below the Mach bound (perf/RESULTS.md,
- * "Stability map"). The paper's scenes run at ~0.006. Checked by the run-time
- * watchdog for every run (cp_sim_check_reynolds). */
-#define CP_CELL_RE_MAX 10.0
-
 typedef enum { CP_INITIAL_UNIFORM = 0, CP_INITIAL_GAUSSIAN = 1 } cp_initial;
 
 typedef struct {

@@ -302,6 +302,7 @@ cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out, 
 cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg)
 {
     const cp_scenario *s = sim->sc;
+    if (!(s->stokes_scale > 1)) return CP_OK;
     const cp_lbm *l = sim->lbm;
     double sum = 0, vmax = -1;
     size_t cmax = 0;
@@ -318,17 +319,6 @@ cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg)
     const double conv = s->dx / s->dt;
     const int x = (int)(cmax % (size_t)s->n[0]), y = (int)(cmax / (size_t)s->n[0] % (size_t)s->n[1]),
               z = (int)(cmax / ((size_t)s->n[0] * s->n[1]));
-    const double cell_re = vmax / nu_l;
-    if (cell_re > CP_CELL_RE_MAX)
-        return cp_fail(msg, CP_ERR_UNSTABLE,
-                       "the cell Reynolds number |u| dx / nu = %.4g at cell (%d, %d, %d) exceeds "
-                       "%g (|u| = %.4g m/s, nu = %.4g m^2/s of the model, tau = %.6g): the lattice "
-                       "Boltzmann flow is no longer accurate there (near tau = 1/2 it ends tens of "
-                       "percent off while staying finite); use a larger tau (a larger dt or nu) or "
-                       "a weaker forcing",
-                       cell_re, x, y, z, CP_CELL_RE_MAX, vmax * conv, nu_l * s->dx * s->dx / s->dt,
-                       s->tau);
-    if (!(s->stokes_scale > 1)) return CP_OK;
     const double re = mean * s->n[2] / nu_l;
     if (!(re > CP_STOKES_RE_MAX)) return CP_OK;
     return cp_fail(msg, CP_ERR_UNSTABLE,

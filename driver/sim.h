@@ -86,16 +86,13 @@ void cp_sim_params_free(cp_sim_params *p);
 cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out,
                        cp_msg *msg);
 
-/* Run-time Reynolds checks (a pass over the moments; the watchdog calls it
- * every few steps):
- * - every run: the cell Reynolds number max |u| dx / nu of the model flow
- *   must stay <= CP_CELL_RE_MAX (beyond it the LBM near tau = 1/2 gives
- *   finite but wrong flows); the error names the cell, its speed, nu and tau;
- * - [numerics] stokes_scale s > 1: the model flow's Re = <|u|> H / nu_model
- *   (mean speed over the cells, H = chamber height, the definition of the
- *   setup check with velocity_scale) must stay <= CP_STOKES_RE_MAX; the error
- *   names the fastest cell and the largest s that would pass.
- * Both are CP_ERR_UNSTABLE. */
+/* Run-time check of [numerics] stokes_scale s > 1 (nothing to check at s = 1):
+ * the model flow's Reynolds number Re = <|u|> H / nu_model (mean speed over
+ * the cells, H = chamber height, the definition of the setup check with
+ * velocity_scale) must stay <= CP_STOKES_RE_MAX. Error CP_ERR_UNSTABLE names
+ * the step, time, the fastest cell and the largest s that would pass. (The
+ * cell Reynolds bound of every run is in the kernels' watchdog,
+ * cp_coupled_check.) */
 cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg);
 
 /* Largest cell Peclet number max_k |u_k| dx / D over cells, axes and species

@@ -120,5 +120,12 @@ cp_status cp_lbm_check_velocity(double umax, cp_msg *msg);
 /* Limits used by the checks (documented in kernels/README.md). */
 #define CP_LBM_TAU_MIN 0.5005  /* tau - 1/2 below 5e-4: refused            */
 #define CP_LBM_UMAX 0.1        /* |u| above 0.1 (Ma = 0.17): refused        */
+/* Largest cell Reynolds number |u| dx / nu (lattice: |u| / nu) the run-time
+ * watchdog (cp_coupled_check) lets pass. Beyond it the LBM stays stable but
+ * is no longer accurate near tau = 1/2: perf/stability_map.py measured TRT
+ * body-force ducts at tau = 0.5008 ending 4 % below the Stokes solution at
+ * u dx/nu = 8.7, 26 % at 26, 35 % at 36, all finite and below the Mach bound
+ * (perf/RESULTS.md, "Stability map"). The paper's scenes run at ~0.006. */
+#define CP_LBM_CELL_RE_MAX 10.0
 
 #endif /* CP_LBM_H */

@@ -396,6 +396,18 @@ cp_status cp_coupled_check(const cp_coupled *s, double rho_min, double rho_max,
         return cp_fail(msg, CP_ERR_UNSTABLE, "step %ld: cell (%d, %d, %d): %s",
                        s->step, x, y, z, m.text);
     }
+    const double nu = (l->tau - 0.5) / 3.0;
+    if (umax / nu > CP_LBM_CELL_RE_MAX) {
+        int x = (int)(cmax % (size_t)l->nx), y = (int)(cmax / (size_t)l->nx % (size_t)l->ny),
+            z = (int)(cmax / ((size_t)l->nx * l->ny));
+        return cp_fail(msg, CP_ERR_UNSTABLE,
+                       "step %ld: the cell Reynolds number |u| dx / nu = %.4g at cell (%d, %d, "
+                       "%d) exceeds %g (|u| = %.4g, nu = %.4g, tau = %.6g, lattice units): the "
+                       "lattice Boltzmann flow is no longer accurate there (near tau = 1/2 it "
+                       "ends tens of percent off while staying finite); use a larger tau (a "
+                       "larger dt or nu) or a weaker forcing",
+                       s->step, umax / nu, x, y, z, CP_LBM_CELL_RE_MAX, umax, nu, l->tau);
+    }
     if (s->ard) {
         const cp_ard *a = s->ard;
         for (int j = 0; j < a->nspecies; j++)

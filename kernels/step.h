@@ -129,7 +129,8 @@ void cp_coupled_step(cp_coupled *s);
 void cp_coupled_run(cp_coupled *s, long nsteps);
 
 /* Run-time watchdog: s->status, then non-finite values, |u| above the Mach
- * bound, density outside [rho_min, rho_max] in the moment arrays of the last
+ * bound, |u| dx / nu above CP_LBM_CELL_RE_MAX (the fastest cell), density
+ * outside [rho_min, rho_max] in the moment arrays of the last
  * sweep, negative or non-finite concentrations. The message names step,
  * cell (x, y, z) and value. Serial; cost: one pass over the moments. */
 cp_status cp_coupled_check(const cp_coupled *s, double rho_min, double rho_max,
