@@ -87,11 +87,24 @@ typedef struct {
     int mobility;  /* + dt M F                                               */
 } stab_rule;
 
+/* The criterion that binds for stiffness lam at bead step dt: its left side
+ * in *num and its limit in *lim; 1 if it is the fluid-coupled one. With the
+ * mobility term both apply and the tighter one binds. */
+static int stab_binding(const stab_rule *r, double lam, double dt, double *num, double *lim)
+{
+    const double nf = lam * r->M * dt * dt, nm = lam * r->M * dt;
+    const int fluid = r->fluid && !(r->mobility && nm / CP_POSTS_STAB_LIMIT >
+                                                      nf / CP_POSTS_STAB_LIMIT_FLUID);
+    *num = fluid ? nf : nm;
+    *lim = fluid ? CP_POSTS_STAB_LIMIT_FLUID : CP_POSTS_STAB_LIMIT;
+    return fluid;
+}
+
 static double stab_number(const stab_rule *r, double lam, double dt)
 {
-    double n = r->fluid ? lam * r->M * dt * dt / CP_POSTS_STAB_LIMIT_FLUID : 0.0;
-    if (!r->fluid || r->mobility) n = fmax(n, lam * r->M * dt / CP_POSTS_STAB_LIMIT);
-    return n;
+    double num, lim;
+    stab_binding(r, lam, dt, &num, &lim);
+    return num / lim;
 }
 
 static double stab_dtmax(const stab_rule *r, double lam)
@@ -107,15 +120,11 @@ static double stab_dtmax(const stab_rule *r, double lam)
 static cp_status unstable(cp_msg *msg, const stab_rule *r, const char *spring, int post,
                           const char *pname, double pval, double lam, double dt, double dtmax)
 {
-    const double nf = r->fluid ? lam * r->M * dt * dt : 0.0, nm = lam * r->M * dt;
-    /* which criterion failed: the fluid-coupled one unless only the overdamped one applies
-     * or it is the tighter one (the mobility term) */
-    const int fluid = r->fluid && !(r->mobility && nm / CP_POSTS_STAB_LIMIT >
-                                                      nf / CP_POSTS_STAB_LIMIT_FLUID);
+    double num, lim;
+    const int fluid = stab_binding(r, lam, dt, &num, &lim);
     const char *what = fluid ? "lambda M dt^2" : "lambda M dt";
     const char *why = fluid ? "beads moving with the fluid"
                             : (r->fluid ? "the mobility term" : "overdamped beads without fluid");
-    const double num = fluid ? nf : nm, lim = fluid ? CP_POSTS_STAB_LIMIT_FLUID : CP_POSTS_STAB_LIMIT;
 #define CP_UNSTABLE_FMT                                                        \
     " (%s = %g) makes the explicit bead update unstable: %s = %.3g exceeds %g " \
     "(%s; lambda = %.4g, M = %.4g, dt = %g); the largest dt that passes is %.4g"
