@@ -204,53 +204,48 @@ static void snap_fail_why(hid_t file, const char *path, long idx, const char *gn
              "truncated or damaged", gname, dir, idx);
 }
 
-/* The group of snapshot idx (gname = "fields/NNNNNN"). A group of the run file
- * (older and hand-made files) is opened there. An external link is not
- * traversed by HDF5, which would fall back on the current directory when the
- * file is not next to the run file and could read another run's snapshot of
- * that name: its file is opened relative to the run file's folder only. No
- * link (a SIGKILL tore /fields): the snapshot file PREFIX.fields/NNNNNN.h5. */
-static hid_t open_snapshot(hid_t file, const char *path, long idx, const char *gname)
+/* Group obj of HDF5 file sp, or -1 if sp is not readable or obj not there. */
+static hid_t open_file_group(const char *sp, const char *obj)
 {
-    H5L_info_t li;
-    char val[1200], sp[8600], dir[4200];
-    const char *target = NULL, *obj = NULL;
-    /* the snapshot file itself when it exists: the run file's /fields is not
-     * touched (a kill can tear it, and HDF5 may crash on it; scan_fields) */
-    snap_dir(path, dir, sizeof dir);
-    snprintf(sp, sizeof sp, "%s/%06ld.h5", dir, idx);
-    if (access(sp, R_OK) == 0) {
-        hid_t sf = H5Fopen(sp, H5F_ACC_RDONLY, H5P_DEFAULT);
-        if (sf < 0) return -1;
-        hid_t g = H5Gopen2(sf, gname, H5P_DEFAULT);
-        H5Fclose(sf); /* weak close: the group keeps the file open */
-        return g;
-    }
-    int have = H5Lexists(file, "fields", H5P_DEFAULT) > 0 && H5Lexists(file, gname, H5P_DEFAULT) > 0 &&
-               H5Lget_info(file, gname, &li, H5P_DEFAULT) >= 0;
-    H5Eclear2(H5E_DEFAULT);
-    if (have && li.type != H5L_TYPE_EXTERNAL) return H5Gopen2(file, gname, H5P_DEFAULT);
-    unsigned flags = 0;
-    if (have && li.u.val_size <= sizeof val && H5Lget_val(file, gname, val, sizeof val, H5P_DEFAULT) >= 0 &&
-        H5Lunpack_elink_val(val, li.u.val_size, &flags, &target, &obj) >= 0 && target && obj) {
-        snprintf(dir, sizeof dir, "%s", path);
-        char *slash = strrchr(dir, '/');
-        if (target[0] == '/') snprintf(sp, sizeof sp, "%s", target);
-        else if (slash) snprintf(sp, sizeof sp, "%.*s/%s", (int)(slash - dir), dir, target);
-        else snprintf(sp, sizeof sp, "%s", target);
-    } else {
-        if (have) return -1; /* an external link that cannot be read */
-        snap_dir(path, dir, sizeof dir);
-        snprintf(sp, sizeof sp, "%s/%06ld.h5", dir, idx);
-        obj = gname;
-    }
-    H5Eclear2(H5E_DEFAULT);
     if (access(sp, R_OK) != 0) return -1;
     hid_t sf = H5Fopen(sp, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (sf < 0) return -1;
     hid_t g = H5Gopen2(sf, obj, H5P_DEFAULT);
     H5Fclose(sf); /* weak close: the group keeps the file open */
     return g;
+}
+
+/* The group of snapshot idx (gname = "fields/NNNNNN"). The snapshot file
+ * PREFIX.fields/NNNNNN.h5 when it exists: the run file's /fields is then not
+ * touched (a kill can tear it, and HDF5 may crash on it; scan_fields).
+ * Otherwise (older and hand-made files) a group of the run file is opened
+ * there, and an external link's file relative to the run file's folder only:
+ * HDF5 itself would fall back on the current directory when the file is not
+ * next to the run file, and could read another run's snapshot of that name. */
+static hid_t open_snapshot(hid_t file, const char *path, long idx, const char *gname)
+{
+    H5L_info_t li;
+    char val[1200], sp[8600], dir[4200];
+    const char *target = NULL, *obj = NULL;
+    snap_dir(path, dir, sizeof dir);
+    snprintf(sp, sizeof sp, "%s/%06ld.h5", dir, idx);
+    if (access(sp, R_OK) == 0) return open_file_group(sp, gname);
+    int have = H5Lexists(file, "fields", H5P_DEFAULT) > 0 && H5Lexists(file, gname, H5P_DEFAULT) > 0 &&
+               H5Lget_info(file, gname, &li, H5P_DEFAULT) >= 0;
+    H5Eclear2(H5E_DEFAULT);
+    if (!have) return -1; /* no snapshot file and no member of /fields */
+    if (li.type != H5L_TYPE_EXTERNAL) return H5Gopen2(file, gname, H5P_DEFAULT);
+    unsigned flags = 0;
+    if (!(li.u.val_size <= sizeof val && H5Lget_val(file, gname, val, sizeof val, H5P_DEFAULT) >= 0 &&
+          H5Lunpack_elink_val(val, li.u.val_size, &flags, &target, &obj) >= 0 && target && obj))
+        return -1; /* an external link that cannot be read */
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (target[0] == '/') snprintf(sp, sizeof sp, "%s", target);
+    else if (slash) snprintf(sp, sizeof sp, "%.*s/%s", (int)(slash - dir), dir, target);
+    else snprintf(sp, sizeof sp, "%s", target);
+    H5Eclear2(H5E_DEFAULT);
+    return open_file_group(sp, obj);
 }
 
 static cp_status read_u(hid_t file, const char *path, cp_flowfield *f, cp_msg *msg)
