@@ -821,13 +821,17 @@ double cp_ard_source_total(const cp_ard *a, int j)
 /* The buoyancy pass of cp_ard_add_buoyancy (body == NULL: fz += F_b) and of
  * cp_ard_set_force (fx = b0, fy = b1, fz = b2 + F_b: one pass instead of a
  * memset of three arrays and a second pass over fz). */
-static void buoyancy_pass(cp_ard *a, const double *body, cp_real *fx, cp_real *fy, cp_real *fz)
+static void buoyancy_pass(cp_ard *a, const double *body, cp_real *fx, cp_real *fy, cp_real *fz,
+                          int clear_sources)
 {
     const int M = a->nspecies;
     const int nx = a->nx;
     const size_t nrows = a->nrows;
     size_t r0, r1;
     thread_rows(nrows, &r0, &r1);
+    if (clear_sources)
+        for (int j = 0; j < M; j++)
+            if (a->src[j]) memset(a->src[j] + r0 * nx, 0, (r1 - r0) * nx * sizeof(cp_real));
     for (size_t r = r0; r < r1; r++)
         for (int j = 0; j < M; j++)
             a->rowsum[(size_t)j * nrows + r] = row_sum(a->c[j] + r * nx, nx);
@@ -867,12 +871,13 @@ static void buoyancy_pass(cp_ard *a, const double *body, cp_real *fx, cp_real *f
 void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz)
 {
     if (a->nspecies == 0) return;
-    buoyancy_pass(a, NULL, NULL, NULL, fz);
+    buoyancy_pass(a, NULL, NULL, NULL, fz, 0);
 }
 
-void cp_ard_set_force(cp_ard *a, const double body[3], cp_real *fx, cp_real *fy, cp_real *fz)
+void cp_ard_set_force(cp_ard *a, const double body[3], cp_real *fx, cp_real *fy, cp_real *fz,
+                      int clear_sources)
 {
-    buoyancy_pass(a, body, fx, fy, fz);
+    buoyancy_pass(a, body, fx, fy, fz, clear_sources);
 }
 
 /* ---- helpers ----------------------------------------------------------- */

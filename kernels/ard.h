@@ -186,9 +186,11 @@ void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz);
  * same species order). The coupled step calls it before spreading the IB
  * forces on top, instead of zeroing three arrays and adding the buoyancy in
  * a second pass over fz. With no species it only sets the constant body
- * force. Work-shared over rows, ends with a barrier: all threads or serial. */
+ * force. clear_sources = 1 also zeroes every source field (before the
+ * enzymes spread this step's rates): the same rows, no pass or barrier of its
+ * own. Work-shared over rows, ends with a barrier: all threads or serial. */
 void cp_ard_set_force(cp_ard *a, const double body[3], cp_real *fx, cp_real *fy,
-                      cp_real *fz);
+                      cp_real *fz, int clear_sources);
 
 /* Total amount sum_c C_j,c (dx^3 = 1), summed in a fixed order. Serial. */
 double cp_ard_total(const cp_ard *a, int j);

@@ -20,19 +20,19 @@
 
 typedef struct {
     void (*stencil)(cp_ib *ib, long nb, const double *restrict x,
-                    const double *restrict y, const double *restrict z);
+                    const double *restrict y, const double *restrict z, int team);
     void (*interp1)(const cp_ib *ib, const cp_real *restrict f,
-                    double *restrict o);
+                    double *restrict o, int team, long nsel, const long *sel);
     void (*interp3)(const cp_ib *ib, const cp_real *restrict fx,
                     const cp_real *restrict fy, const cp_real *restrict fz,
                     double *restrict ox, double *restrict oy,
-                    double *restrict oz);
+                    double *restrict oz, int team);
     void (*spread1)(const cp_ib *ib, const double *restrict v,
-                    cp_real *restrict f);
+                    cp_real *restrict f, int team);
     void (*spread3)(const cp_ib *ib, const double *restrict vx,
                     const double *restrict vy, const double *restrict vz,
                     cp_real *restrict fx, cp_real *restrict fy,
-                    cp_real *restrict fz);
+                    cp_real *restrict fz, int team);
 } cp_ib_ops;
 
 struct cp_ib {
@@ -58,14 +58,17 @@ struct cp_ib {
 
 /* ---- per-kernel routines ------------------------------------------------ */
 
+/* The range routines below take `team`: 1 when every thread of the team
+ * calls them (work-shared "omp for", ending with its barrier), 0 when one
+ * thread calls them alone (a plain loop, no barrier: the _alone entry
+ * points). Both visit the same beads with the same arithmetic, so the
+ * results are the same bit for bit. */
+
 static inline __attribute__((always_inline)) void
-stencil_range(cp_ib *ib, long nb, const double *restrict x,
-              const double *restrict y, const double *restrict z,
-              double (*phi)(double), const int S)
+stencil_one(cp_ib *ib, long b, const double *const pos[3],
+            double (*phi)(double), const int S)
 {
-    const double *pos[3] = {x, y, z};
-#pragma omp for schedule(static)
-    for (long b = 0; b < nb; b++) {
+    {
         int32_t *ib_idx = ib->idx + b * SPB;
         double *ib_w = ib->w + b * SPB;
         int cell[3], ok = 1;
@@ -99,17 +102,27 @@ stencil_range(cp_ib *ib, long nb, const double *restrict x,
     }
 }
 
+static inline __attribute__((always_inline)) void
+stencil_range(cp_ib *ib, long nb, const double *restrict x,
+              const double *restrict y, const double *restrict z,
+              double (*phi)(double), const int S, const int team)
+{
+    const double *pos[3] = {x, y, z};
+    if (team) {
+#pragma omp for schedule(static)
+        for (long b = 0; b < nb; b++) stencil_one(ib, b, pos, phi, S);
+    } else {
+        for (long b = 0; b < nb; b++) stencil_one(ib, b, pos, phi, S);
+    }
+}
+
 /* interpolate ncomp (1 or 3) fields at beads [all bound beads] */
 static inline __attribute__((always_inline)) void
-interp_range(const cp_ib *ib, const cp_real *const *f, double *const *o,
-             const int ncomp, const int S)
+interp_one(const cp_ib *ib, long b, const cp_real *const *f, double *const *o,
+           const int ncomp, const int S)
 {
     const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
-    const long nb = ib->nb;
-    /* beads in tile order: neighbours in space read the same cache lines */
-#pragma omp for schedule(static)
-    for (long q = 0; q < nb; q++) {
-        const long b = ib->order[q];
+    {
         const int32_t *id = ib->idx + b * SPB;
         const double *w = ib->w + b * SPB;
         double acc[3] = {0.0, 0.0, 0.0};
@@ -130,6 +143,23 @@ interp_range(const cp_ib *ib, const cp_real *const *f, double *const *o,
     }
 }
 
+/* every bound bead (sel == NULL, in tile order: neighbours in space read the
+ * same cache lines) or the nsel beads sel[] */
+static inline __attribute__((always_inline)) void
+interp_range(const cp_ib *ib, const cp_real *const *f, double *const *o,
+             const int ncomp, const int S, const int team, long nsel,
+             const long *sel)
+{
+    const long *list = sel ? sel : ib->order;
+    const long n = sel ? nsel : ib->nb;
+    if (team) {
+#pragma omp for schedule(static)
+        for (long q = 0; q < n; q++) interp_one(ib, list[q], f, o, ncomp, S);
+    } else {
+        for (long q = 0; q < n; q++) interp_one(ib, list[q], f, o, ncomp, S);
+    }
+}
+
 /* spread the beads of one tile, in increasing bead index */
 static inline __attribute__((always_inline)) void
 spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f,
@@ -141,7 +171,12 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
         const int32_t *id = ib->idx + b * SPB;
         const double *w = ib->w + b * SPB;
         double vb[3];
-        for (int m = 0; m < ncomp; m++) vb[m] = v[m][b];
+        int any = 0;
+        for (int m = 0; m < ncomp; m++) {
+            vb[m] = v[m][b];
+            any |= vb[m] != 0.0;
+        }
+        if (!any) continue; /* adds nothing (e.g. the rate of an uncoated bead) */
         for (int k = 0; k < S; k++) {
             const size_t cz = (size_t)id[2 * W4 + k] * nxy;
             for (int j = 0; j < S; j++) {
@@ -167,8 +202,13 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
  * bit for bit. */
 static inline __attribute__((always_inline)) void
 spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
-             const int ncomp, const int S)
+             const int ncomp, const int S, const int team)
 {
+    if (!team) {
+        for (int t = 0; t < ib->ne_start[ib->ncolours]; t++)
+            spread_tile(ib, ib->nonempty[t], v, f, ncomp, S);
+        return;
+    }
     if (ib->nb < ib->serial_below) {
 #pragma omp single
         for (int t = 0; t < ib->ne_start[ib->ncolours]; t++)
@@ -190,43 +230,44 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
 #define CP_IB_INSTANCE(NAME, PHI, S)                                           \
     static void stencil_##NAME(cp_ib *ib, long nb, const double *restrict x,   \
                                const double *restrict y,                       \
-                               const double *restrict z)                       \
+                               const double *restrict z, int team)             \
     {                                                                          \
-        stencil_range(ib, nb, x, y, z, PHI, S);                                \
+        stencil_range(ib, nb, x, y, z, PHI, S, team);                                \
     }                                                                          \
     static void interp1_##NAME(const cp_ib *ib, const cp_real *restrict f,     \
-                               double *restrict o)                             \
+                               double *restrict o, int team, long nsel,        \
+                               const long *sel)                                \
     {                                                                          \
         const cp_real *ff[1] = {f};                                            \
         double *oo[1] = {o};                                                   \
-        interp_range(ib, ff, oo, 1, S);                                        \
+        interp_range(ib, ff, oo, 1, S, team, nsel, sel);                                        \
     }                                                                          \
     static void interp3_##NAME(const cp_ib *ib, const cp_real *restrict fx,    \
                                const cp_real *restrict fy,                     \
                                const cp_real *restrict fz,                     \
                                double *restrict ox, double *restrict oy,       \
-                               double *restrict oz)                            \
+                               double *restrict oz, int team)                  \
     {                                                                          \
         const cp_real *ff[3] = {fx, fy, fz};                                   \
         double *oo[3] = {ox, oy, oz};                                          \
-        interp_range(ib, ff, oo, 3, S);                                        \
+        interp_range(ib, ff, oo, 3, S, team, 0, NULL);                                        \
     }                                                                          \
     static void spread1_##NAME(const cp_ib *ib, const double *restrict v,      \
-                               cp_real *restrict f)                            \
+                               cp_real *restrict f, int team)                  \
     {                                                                          \
         const double *vv[1] = {v};                                             \
         cp_real *ff[1] = {f};                                                  \
-        spread_tiles(ib, vv, ff, 1, S);                                        \
+        spread_tiles(ib, vv, ff, 1, S, team);                                        \
     }                                                                          \
     static void spread3_##NAME(const cp_ib *ib, const double *restrict vx,     \
                                const double *restrict vy,                      \
                                const double *restrict vz,                      \
                                cp_real *restrict fx, cp_real *restrict fy,     \
-                               cp_real *restrict fz)                           \
+                               cp_real *restrict fz, int team)                 \
     {                                                                          \
         const double *vv[3] = {vx, vy, vz};                                    \
         cp_real *ff[3] = {fx, fy, fz};                                         \
-        spread_tiles(ib, vv, ff, 3, S);                                        \
+        spread_tiles(ib, vv, ff, 3, S, team);                                        \
     }
 
 CP_IB_INSTANCE(peskin4, cp_delta_peskin4, 4)
@@ -420,8 +461,18 @@ cp_status cp_ib_set_positions(cp_ib *ib, long nb, const double *restrict x,
                               const double *restrict z)
 {
     if (nb < 0 || nb > ib->cap) return CP_ERR_PARAM;
-    ib->ops.stencil(ib, nb, x, y, z);
+    ib->ops.stencil(ib, nb, x, y, z, 1);
 #pragma omp single
+    bin_beads(ib, nb);
+    return ib->status;
+}
+
+cp_status cp_ib_set_positions_alone(cp_ib *ib, long nb, const double *restrict x,
+                                    const double *restrict y,
+                                    const double *restrict z)
+{
+    if (nb < 0 || nb > ib->cap) return CP_ERR_PARAM;
+    ib->ops.stencil(ib, nb, x, y, z, 0);
     bin_beads(ib, nb);
     return ib->status;
 }
@@ -431,7 +482,25 @@ long cp_ib_nbeads(const cp_ib *ib) { return ib->nb; }
 void cp_ib_interp_scalar(const cp_ib *ib, const cp_real *restrict field,
                          double *restrict out)
 {
-    ib->ops.interp1(ib, field, out);
+    ib->ops.interp1(ib, field, out, 1, 0, NULL);
+}
+
+void cp_ib_interp_scalar_alone(const cp_ib *ib, const cp_real *restrict field,
+                               double *restrict out)
+{
+    ib->ops.interp1(ib, field, out, 0, 0, NULL);
+}
+
+void cp_ib_interp_scalar_some(const cp_ib *ib, const cp_real *restrict field, long n,
+                              const long *beads, double *restrict out)
+{
+    ib->ops.interp1(ib, field, out, 1, n, beads);
+}
+
+void cp_ib_interp_scalar_some_alone(const cp_ib *ib, const cp_real *restrict field,
+                                    long n, const long *beads, double *restrict out)
+{
+    ib->ops.interp1(ib, field, out, 0, n, beads);
 }
 
 void cp_ib_interp_vec(const cp_ib *ib, const cp_real *restrict fx,
@@ -439,13 +508,27 @@ void cp_ib_interp_vec(const cp_ib *ib, const cp_real *restrict fx,
                       double *restrict ox, double *restrict oy,
                       double *restrict oz)
 {
-    ib->ops.interp3(ib, fx, fy, fz, ox, oy, oz);
+    ib->ops.interp3(ib, fx, fy, fz, ox, oy, oz, 1);
+}
+
+void cp_ib_interp_vec_alone(const cp_ib *ib, const cp_real *restrict fx,
+                            const cp_real *restrict fy, const cp_real *restrict fz,
+                            double *restrict ox, double *restrict oy,
+                            double *restrict oz)
+{
+    ib->ops.interp3(ib, fx, fy, fz, ox, oy, oz, 0);
 }
 
 void cp_ib_spread_scalar(const cp_ib *ib, const double *restrict val,
                          cp_real *restrict field)
 {
-    ib->ops.spread1(ib, val, field);
+    ib->ops.spread1(ib, val, field, 1);
+}
+
+void cp_ib_spread_scalar_alone(const cp_ib *ib, const double *restrict val,
+                               cp_real *restrict field)
+{
+    ib->ops.spread1(ib, val, field, 0);
 }
 
 void cp_ib_spread_vec(const cp_ib *ib, const double *restrict vx,
@@ -453,7 +536,15 @@ void cp_ib_spread_vec(const cp_ib *ib, const double *restrict vx,
                       cp_real *restrict fx, cp_real *restrict fy,
                       cp_real *restrict fz)
 {
-    ib->ops.spread3(ib, vx, vy, vz, fx, fy, fz);
+    ib->ops.spread3(ib, vx, vy, vz, fx, fy, fz, 1);
+}
+
+void cp_ib_spread_vec_alone(const cp_ib *ib, const double *restrict vx,
+                            const double *restrict vy, const double *restrict vz,
+                            cp_real *restrict fx, cp_real *restrict fy,
+                            cp_real *restrict fz)
+{
+    ib->ops.spread3(ib, vx, vy, vz, fx, fy, fz, 0);
 }
 
 void cp_ib_tiling(const cp_ib *ib, int ntiles[3], int *ncolours)

@@ -26,7 +26,11 @@
  * Threads: every routine work-shares with orphaned "omp for"/"omp single"
  * constructs, so it can be called by all threads of an enclosing parallel
  * region (like cp_lbm_sweep) or serially outside one. Each ends with a
- * barrier. Tiles are at least the kernel width wide and processed in up to
+ * barrier. Every routine also has an _alone twin for ONE thread (e.g. inside
+ * an "omp single" that holds a whole phase): plain loops, no work-sharing,
+ * no barrier, the same result bit for bit. For the paper's scenes (tens of
+ * beads) the barriers cost more than the work, so the coupled step runs its
+ * IB and posts phases alone below a number of beads (step.h). Tiles are at least the kernel width wide and processed in up to
  * 2x2x2 colours, so no two threads write one cell within a colour; within a
  * tile beads are added in increasing index order and colours and tiles in a
  * fixed order, which fixes the order of additions into every cell.
@@ -87,10 +91,34 @@ cp_status cp_ib_set_positions(cp_ib *ib, long nb, const double *restrict x,
 /* Number of beads bound by the last set_positions. */
 long cp_ib_nbeads(const cp_ib *ib);
 
+/* The _alone twins (see "Threads" above): called by one thread, no barrier. */
+cp_status cp_ib_set_positions_alone(cp_ib *ib, long nb, const double *restrict x,
+                                    const double *restrict y,
+                                    const double *restrict z);
+void cp_ib_interp_scalar_alone(const cp_ib *ib, const cp_real *restrict field,
+                               double *restrict out);
+void cp_ib_interp_vec_alone(const cp_ib *ib, const cp_real *restrict fx,
+                            const cp_real *restrict fy, const cp_real *restrict fz,
+                            double *restrict ox, double *restrict oy,
+                            double *restrict oz);
+void cp_ib_interp_scalar_some_alone(const cp_ib *ib, const cp_real *restrict field,
+                                    long n, const long *beads, double *restrict out);
+void cp_ib_spread_scalar_alone(const cp_ib *ib, const double *restrict val,
+                               cp_real *restrict field);
+void cp_ib_spread_vec_alone(const cp_ib *ib, const double *restrict vx,
+                            const double *restrict vy, const double *restrict vz,
+                            cp_real *restrict fx, cp_real *restrict fy,
+                            cp_real *restrict fz);
+
 /* out[b] = sum_c phi_b(c) field[c] for every bound bead b. Read-only on the
  * field; parallel over beads. */
 void cp_ib_interp_scalar(const cp_ib *ib, const cp_real *restrict field,
                          double *restrict out);
+
+/* The same for the n bound beads beads[] only (e.g. the coated beads of the
+ * enzymes); out[beads[k]] is written, the other entries are left alone. */
+void cp_ib_interp_scalar_some(const cp_ib *ib, const cp_real *restrict field, long n,
+                              const long *beads, double *restrict out);
 
 /* The same for three components (e.g. the fluid velocity ux, uy, uz). */
 void cp_ib_interp_vec(const cp_ib *ib, const cp_real *restrict fx,
@@ -99,7 +127,8 @@ void cp_ib_interp_vec(const cp_ib *ib, const cp_real *restrict fx,
                       double *restrict oz);
 
 /* field[c] += sum_b phi_b(c) val[b] (accumulates; see above). Tiled,
- * bitwise identical for any thread count. */
+ * bitwise identical for any thread count. Beads whose value is zero (every
+ * component, for the vector form) are skipped: they would add nothing. */
 void cp_ib_spread_scalar(const cp_ib *ib, const double *restrict val,
                          cp_real *restrict field);
 

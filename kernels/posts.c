@@ -538,22 +538,43 @@ void cp_posts_forces(cp_posts *ps)
     for (long b = 0; b < nb; b++) bead_steric(ps, b);
 }
 
-void cp_posts_advance(cp_posts *ps)
+/* One thread, no barrier: each bead gets the same sums in the same order as
+ * above, so the forces are the same bit for bit. */
+void cp_posts_forces_alone(cp_posts *ps)
+{
+    for (int q = 0; q < ps->nposts; q++) post_elastic(ps, q);
+    build_cells(ps);
+    for (long b = 0; b < ps->nbeads; b++) bead_steric(ps, b);
+}
+
+static inline __attribute__((always_inline)) void advance_range(cp_posts *ps,
+                                                               const int team)
 {
     const long nb = ps->nbeads;
     const double dt = ps->par.dt, c6 = 6.0 * M_PI * ps->par.eta;
     const int fluid = !ps->par.no_fluid, mob = ps->par.use_mobility || ps->par.no_fluid;
     double *restrict x = ps->x, *restrict y = ps->y, *restrict z = ps->z;
+#define CP_ADVANCE_BEAD(b)                                                         \
+    do {                                                                           \
+        const double M = mob ? 1.0 / (c6 * ps->spec[ps->post_of[b]].a) : 0.0;      \
+        double vx = M * ps->fx[b], vy = M * ps->fy[b], vz = M * ps->fz[b];         \
+        if (fluid) { vx += ps->ux[b]; vy += ps->uy[b]; vz += ps->uz[b]; }          \
+        x[b] += dt * vx;                                                           \
+        y[b] += dt * vy;                                                           \
+        z[b] += dt * vz;                                                           \
+    } while (0)
+    if (team) {
 #pragma omp for schedule(static)
-    for (long b = 0; b < nb; b++) {
-        const double M = mob ? 1.0 / (c6 * ps->spec[ps->post_of[b]].a) : 0.0;
-        double vx = M * ps->fx[b], vy = M * ps->fy[b], vz = M * ps->fz[b];
-        if (fluid) { vx += ps->ux[b]; vy += ps->uy[b]; vz += ps->uz[b]; }
-        x[b] += dt * vx;
-        y[b] += dt * vy;
-        z[b] += dt * vz;
+        for (long b = 0; b < nb; b++) CP_ADVANCE_BEAD(b);
+    } else {
+        for (long b = 0; b < nb; b++) CP_ADVANCE_BEAD(b);
     }
+#undef CP_ADVANCE_BEAD
 }
+
+void cp_posts_advance(cp_posts *ps) { advance_range(ps, 1); }
+
+void cp_posts_advance_alone(cp_posts *ps) { advance_range(ps, 0); }
 
 /* ---- diagnostics ------------------------------------------------------------ */
 

@@ -149,6 +149,12 @@ void cp_posts_forces(cp_posts *ps);
  * Work-shared, ends with a barrier. */
 void cp_posts_advance(cp_posts *ps);
 
+/* The same two for ONE thread (inside an "omp single" holding the whole
+ * phase, or serial code): no work-sharing, no barrier, the same result bit
+ * for bit. The coupled step uses them for few beads (params.alone_below in step.h). */
+void cp_posts_forces_alone(cp_posts *ps);
+void cp_posts_advance_alone(cp_posts *ps);
+
 /* Total potential energy of the current positions (elastic + anchor +
  * steric). Serial, fixed order. */
 double cp_posts_energy(const cp_posts *ps);

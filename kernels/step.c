@@ -13,6 +13,7 @@ void cp_coupled_params_default(cp_coupled_params *p)
     p->k_ib = 1;
     p->freeze_posts = 0;
     p->timing = 0;
+    p->alone_below = -1;
 }
 
 static double wtime(void)
@@ -32,6 +33,18 @@ static void tick(cp_coupled *s, int k, double *t0)
     if (omp_get_thread_num() != 0) return;
 #endif
     double t = wtime();
+    s->t_phase[k] += t - *t0;
+    *t0 = t;
+}
+
+/* The same, for a phase that ended at time t (taken by another thread). */
+static void tick_at(cp_coupled *s, int k, double t, double *t0)
+{
+    if (!s->timing) return;
+#ifdef _OPENMP
+    if (omp_get_thread_num() != 0) return;
+#endif
+    if (t < *t0) t = *t0; /* the other thread's clock ran ahead of ours */
     s->t_phase[k] += t - *t0;
     *t0 = t;
 }
@@ -120,6 +133,10 @@ cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
     s->k_ib = p->k_ib;
     s->freeze_posts = p->freeze_posts;
     s->timing = p->timing;
+    {
+        long below = p->alone_below >= 0 ? p->alone_below : CP_COUPLED_ALONE_BELOW;
+        s->alone = posts && posts->nbeads < below;
+    }
     lbm->use_force_field = 1;
     if (posts) {
         long nb = posts->nbeads;
@@ -127,7 +144,8 @@ cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
         s->rbead = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(double));
         s->enz_of_bead = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(int));
         s->prev = cp_alloc((size_t)(nb > 0 ? 3 * nb : 3) * sizeof(double));
-        if (!s->cbead || !s->rbead || !s->enz_of_bead || !s->prev) {
+        s->coated = cp_alloc((size_t)(nb > 0 ? nb : 1) * sizeof(long));
+        if (!s->cbead || !s->rbead || !s->enz_of_bead || !s->prev || !s->coated) {
             cp_coupled_destroy(&s);
             return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate bead scratch");
         }
@@ -139,6 +157,7 @@ cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
                     s->enz_of_bead[b] = e;
                     break;
                 }
+            if (s->enz_of_bead[b] >= 0) s->coated[s->ncoated++] = b;
         }
         cp_status st = cp_ib_set_positions(ib, nb, posts->x, posts->y, posts->z);
         if (st != CP_OK) {
@@ -160,6 +179,7 @@ void cp_coupled_destroy(cp_coupled **sp)
     cp_free(s->rbead);
     cp_free(s->enz_of_bead);
     cp_free(s->prev);
+    cp_free(s->coated);
     cp_free(s);
     *sp = NULL;
 }
@@ -195,53 +215,61 @@ static void zero_force(cp_lbm *l)
     cp_team_barrier();
 }
 
-/* Zero the source fields of the species the enzymes touch. */
-static void zero_sources(cp_ard *a)
+/* (The IB, posts and FTCS kernels called below end with a barrier of their
+ * own, so no extra one follows them; their _alone twins have none.) */
+
+/* Michaelis-Menten rate of bead b for reactant j (sink: negative). */
+static inline void bead_rate(cp_coupled *s, int j, long b)
 {
-    size_t r0, r1;
-    cp_team_rows(a->nrows, &r0, &r1);
-    size_t c0 = r0 * a->nx, n = (r1 - r0) * a->nx;
-    for (int j = 0; j < a->nspecies; j++)
-        if (a->src[j]) memset(a->src[j] + c0, 0, n * sizeof(cp_real));
-    cp_team_barrier();
+    int e = s->enz_of_bead[b];
+    double r = 0;
+    if (e >= 0 && s->enz[e].reactant == j) {
+        double c = s->cbead[b] > 0 ? s->cbead[b] : 0;
+        r = s->enz[e].rate * c / (s->enz[e].K_M + c);
+    }
+    s->rbead[b] = -r;
 }
 
-/* (The IB, posts and FTCS kernels called below end with a barrier of their
- * own, so no extra one follows them.) */
-
-/* Step 2: Michaelis-Menten rates at coated beads, spread as sinks/sources. */
-static void enzymes(cp_coupled *s)
+/* Step 2: Michaelis-Menten rates at coated beads, spread as sinks/sources
+ * into the source fields (cleared by cp_ard_set_force this step). team = 1:
+ * every thread calls it (work-shared); team = 0: one thread alone. */
+static inline __attribute__((always_inline)) void enzymes(cp_coupled *s, const int team)
 {
-    cp_posts *ps = s->posts;
     cp_ard *a = s->ard;
-    const long nb = ps->nbeads;
-    zero_sources(a);
+    const long nb = s->posts->nbeads;
     for (int j = 0; j < a->nspecies; j++) {
         int used = 0;
         for (int e = 0; e < s->nenz; e++) used |= s->enz[e].reactant == j;
         if (!used) continue;
-        /* concentration of species j at every bead (read-only, parallel) */
-        cp_ib_interp_scalar(s->ib, a->c[j], s->cbead); /* ends with a barrier */
-        /* rate of the beads whose enzyme consumes j (sink: negative) */
+        /* concentration of species j at every bead, then the rates */
+        /* only coated beads react: the others keep rate 0 (set at
+         * creation, never written) and the spread skips them */
+        const long nc = s->ncoated;
+        const long *cb = s->coated;
+        if (team) {
+            cp_ib_interp_scalar_some(s->ib, a->c[j], nc, cb, s->cbead);
 #pragma omp for schedule(static)
-        for (long b = 0; b < nb; b++) {
-            int e = s->enz_of_bead[b];
-            double r = 0;
-            if (e >= 0 && s->enz[e].reactant == j) {
-                double c = s->cbead[b] > 0 ? s->cbead[b] : 0;
-                r = s->enz[e].rate * c / (s->enz[e].K_M + c);
-            }
-            s->rbead[b] = -r;
+            for (long k = 0; k < nc; k++) bead_rate(s, j, cb[k]);
+            cp_ib_spread_scalar(s->ib, s->rbead, a->src[j]);
+        } else {
+            cp_ib_interp_scalar_some_alone(s->ib, a->c[j], nc, cb, s->cbead);
+            for (long k = 0; k < nc; k++) bead_rate(s, j, cb[k]);
+            cp_ib_spread_scalar_alone(s->ib, s->rbead, a->src[j]);
         }
-        cp_ib_spread_scalar(s->ib, s->rbead, a->src[j]); /* ends with a barrier */
         /* the same amounts appear as the product species */
         for (int e = 0; e < s->nenz; e++) {
             int p = s->enz[e].product;
             if (s->enz[e].reactant != j || p < 0) continue;
+            if (team) {
 #pragma omp for schedule(static)
-            for (long b = 0; b < nb; b++)
-                s->cbead[b] = s->enz_of_bead[b] == e ? -s->rbead[b] : 0.0;
-            cp_ib_spread_scalar(s->ib, s->cbead, a->src[p]);
+                for (long b = 0; b < nb; b++)
+                    s->cbead[b] = s->enz_of_bead[b] == e ? -s->rbead[b] : 0.0;
+                cp_ib_spread_scalar(s->ib, s->cbead, a->src[p]);
+            } else {
+                for (long b = 0; b < nb; b++)
+                    s->cbead[b] = s->enz_of_bead[b] == e ? -s->rbead[b] : 0.0;
+                cp_ib_spread_scalar_alone(s->ib, s->cbead, a->src[p]);
+            }
         }
     }
 }
@@ -271,28 +299,82 @@ static void balance_products(cp_coupled *s)
     }
 }
 
+/* Beads moved to a non-finite position: record which (one thread). */
+static void bead_blowup(cp_coupled *s, cp_status st, long n)
+{
+    const cp_posts *ps = s->posts;
+    if (s->status != CP_OK) return;
+    long b = 0;
+    while (b < ps->nbeads - 1 && isfinite(ps->x[b]) && isfinite(ps->y[b]) &&
+           isfinite(ps->z[b]))
+        b++;
+    s->status = st;
+    cp_fail(&s->msg, st,
+            "step %ld: bead %ld of post %d, last at cell (%d, %d, %d), moved "
+            "to a non-finite position (the posts blew up); lower the time "
+            "step or the forcing",
+            n, b, ps->post_of[b], (int)floor(s->prev[3 * b]),
+            (int)floor(s->prev[3 * b + 1]), (int)floor(s->prev[3 * b + 2]));
+}
+
+/* Step 5 for one thread alone: the same operations as the team path. */
+static cp_status beads_alone(cp_coupled *s)
+{
+    cp_posts *ps = s->posts;
+    const cp_lbm *l = s->lbm;
+    cp_ib_interp_vec_alone(s->ib, l->ux, l->uy, l->uz, ps->ux, ps->uy, ps->uz);
+    for (long b = 0; b < ps->nbeads; b++) {
+        s->prev[3 * b] = ps->x[b];
+        s->prev[3 * b + 1] = ps->y[b];
+        s->prev[3 * b + 2] = ps->z[b];
+    }
+    cp_posts_advance_alone(ps);
+    return cp_ib_set_positions_alone(s->ib, ps->nbeads, ps->x, ps->y, ps->z);
+}
+
 void cp_coupled_step(cp_coupled *s)
 {
     cp_lbm *l = s->lbm;
     const long n = s->step;
     const int do_ib = s->posts && n % s->k_ib == 0;
     const int do_chem = s->ard && n % s->k_chem == 0;
+    const int do_enz = do_chem && s->nenz > 0;
+    /* Few beads (the paper's scenes: 10-125): the IB, posts and enzyme work
+     * is a few microseconds, less than the dozen team barriers its parallel
+     * form costs, so one thread does each whole phase inside one "single"
+     * (one barrier per phase). Same operations, same order: bitwise the
+     * same result as the team path (tests/run: 1 vs 2 threads). */
+    const int alone = s->alone;
     double t0 = s->timing ? wtime() : 0;
 
     /* 1-2. forces and reactions at time n */
     if (do_ib || do_chem || !s->force_valid) {
         /* the field = the constant body force + the buoyancy (one pass that
-         * also resets it), then the IB forces spread on top */
-        if (s->ard) cp_ard_set_force(s->ard, l->body_force, l->fx, l->fy, l->fz);
+         * also resets it and clears the enzymes' source fields), then the IB
+         * forces spread on top */
+        if (s->ard) cp_ard_set_force(s->ard, l->body_force, l->fx, l->fy, l->fz, do_enz);
         else zero_force(l);
         tick(s, CP_PHASE_BUOY, &t0);
-        if (s->posts) {
-            if (do_ib || !s->force_valid) cp_posts_forces(s->posts);
-            cp_ib_spread_vec(s->ib, s->posts->fx, s->posts->fy, s->posts->fz,
-                             l->fx, l->fy, l->fz);
+        if (alone) {
+#pragma omp single
+            {
+                if (do_ib || !s->force_valid) cp_posts_forces_alone(s->posts);
+                cp_ib_spread_vec_alone(s->ib, s->posts->fx, s->posts->fy, s->posts->fz,
+                                       l->fx, l->fy, l->fz);
+                s->t_split = s->timing ? wtime() : 0;
+                if (do_enz) enzymes(s, 0);
+            }
+            /* thread 0 splits the phase at the time the single recorded */
+            tick_at(s, CP_PHASE_IB, s->t_split, &t0);
+        } else {
+            if (s->posts) {
+                if (do_ib || !s->force_valid) cp_posts_forces(s->posts);
+                cp_ib_spread_vec(s->ib, s->posts->fx, s->posts->fy, s->posts->fz,
+                                 l->fx, l->fy, l->fz);
+            }
+            tick(s, CP_PHASE_IB, &t0);
+            if (do_enz) enzymes(s, 1);
         }
-        tick(s, CP_PHASE_IB, &t0);
-        if (do_chem && s->nenz > 0) enzymes(s);
         tick(s, CP_PHASE_ENZ, &t0);
     }
     /* 3. fluid */
@@ -304,7 +386,10 @@ void cp_coupled_step(cp_coupled *s)
         cp_ard_step(s->ard, l->ux, l->uy, l->uz);
         if (s->nenz > 0) {
             balance_products(s);
-#pragma omp single
+            /* nowait: the sources are final (balance_products ended with a
+             * barrier) and are cleared again only in the next step's
+             * cp_ard_set_force, behind the barrier that ends this step */
+#pragma omp single nowait
             for (int j = 0; j < s->ard->nspecies; j++) {
                 double q = cp_ard_source_total(s->ard, j);
                 if (q < 0) s->consumed[j] -= q;
@@ -314,6 +399,20 @@ void cp_coupled_step(cp_coupled *s)
         tick(s, CP_PHASE_FTCS, &t0);
     }
     /* 5. beads */
+    if (do_ib && !s->freeze_posts && alone) {
+        /* the whole phase and the step's end in one single: its barrier is
+         * the one that ends the step */
+#pragma omp single
+        {
+            cp_status st = beads_alone(s);
+            if (st != CP_OK) bead_blowup(s, st, n);
+            s->force_valid = 1;
+            s->step = n + 1;
+            l->step = n + 1;
+        }
+        tick(s, CP_PHASE_BEADS, &t0);
+        return;
+    }
     if (do_ib && !s->freeze_posts) {
         cp_posts *ps = s->posts;
         cp_ib_interp_vec(s->ib, l->ux, l->uy, l->uz, ps->ux, ps->uy, ps->uz);
@@ -327,19 +426,7 @@ void cp_coupled_step(cp_coupled *s)
         cp_status st = cp_ib_set_positions(s->ib, ps->nbeads, ps->x, ps->y, ps->z);
         if (st != CP_OK) {
 #pragma omp single
-            if (s->status == CP_OK) {
-                long b = 0;
-                while (b < ps->nbeads - 1 &&
-                       isfinite(ps->x[b]) && isfinite(ps->y[b]) && isfinite(ps->z[b]))
-                    b++;
-                s->status = st;
-                cp_fail(&s->msg, st,
-                        "step %ld: bead %ld of post %d, last at cell (%d, %d, %d), moved "
-                        "to a non-finite position (the posts blew up); lower the time "
-                        "step or the forcing",
-                        n, b, ps->post_of[b], (int)floor(s->prev[3 * b]),
-                        (int)floor(s->prev[3 * b + 1]), (int)floor(s->prev[3 * b + 2]));
-            }
+            bead_blowup(s, st, n);
         }
         tick(s, CP_PHASE_BEADS, &t0);
     }

@@ -37,8 +37,12 @@
  *
  * Threading: cp_coupled_step work-shares every phase inside the caller's
  * parallel region (all threads must call it), or runs serially outside one;
- * cp_coupled_run opens one region for many steps. Results are bitwise
- * identical for any thread count.
+ * cp_coupled_run opens one region for many steps. With few beads (fewer
+ * than params.alone_below, CP_COUPLED_ALONE_BELOW = 64 by default) one
+ * thread does the bead forces, the spread and the enzymes inside one
+ * "omp single", and the bead update likewise: two barriers instead of about
+ * twenty, the same arithmetic. Results are bitwise identical for any thread
+ * count.
  */
 #ifndef CP_STEP_H
 #define CP_STEP_H
@@ -65,7 +69,14 @@ typedef struct {
     int k_ib;         /* IB and bead update every k_ib steps (>= 1)        */
     int freeze_posts; /* 1: beads never move (forces still act)          */
     int timing;       /* 1: accumulate per-phase wall time (see t_phase)  */
+    long alone_below; /* fewer beads than this: one thread does the IB,
+                         posts and enzyme phases (see Threading; < 0 ->
+                         CP_COUPLED_ALONE_BELOW; 0: never)               */
 } cp_coupled_params;
+
+/* Measured (perf/RESULTS.md, "Few-beads phases"), 2 threads, paper box: one
+ * thread alone is 5 % faster per step at 10 beads, 5 % slower at 125. */
+#define CP_COUPLED_ALONE_BELOW 64
 
 /* Phases timed when params.timing is set (CP_PHASE_BUOY: the force-field
  * reset with the buoyancy; CP_PHASE_IB: bead forces and their spreading;
@@ -85,12 +96,16 @@ typedef struct cp_coupled {
     int nenz;
     cp_enzyme enz[CP_MAX_ENZYMES];
     int k_chem, k_ib, freeze_posts, timing;
+    int alone;        /* the IB/posts/enzyme phases run on one thread      */
     double t_phase[CP_NPHASES];
+    double t_split;   /* (timing) end of the IB part of a phase run alone  */
     long step;        /* coupled steps taken                               */
     /* per bead scratch (posts only) */
     double *cbead;    /* concentration interpolated at beads              */
     double *rbead;    /* reaction rate per bead                           */
     int *enz_of_bead; /* enzyme index per bead, -1 if none                */
+    long *coated;     /* the ncoated beads with an enzyme, ascending      */
+    long ncoated;
     double *prev;     /* 3 x nbeads: positions before the last bead update, so
                          a blow-up can be reported with the cell it came from */
     int has_product[CP_ARD_MAX_SPECIES];

@@ -1,6 +1,9 @@
 /* The whole coupled step is bitwise identical for 1 and 2 threads: two posts
  * (CAT and passive), two species (fuel and an explicit product), buoyancy
- * of both, 300 steps; populations, moments, concentrations and beads. */
+ * of both, 300 steps; populations, moments, concentrations and beads. And
+ * the few-beads path (IB, posts and enzymes by one thread inside a single)
+ * is bitwise identical to the team path (every phase work-shared), both
+ * with 2 threads. */
 #include "scene.h"
 #include "cp_test.h"
 
@@ -8,7 +11,7 @@
 #include <math.h>
 #include <string.h>
 
-static void build(scene *sc)
+static void build(scene *sc, long alone_below)
 {
     scene_spec p;
     scene_spec_default(&p);
@@ -19,40 +22,56 @@ static void build(scene *sc)
     p.sp[1] = (cp_ard_species){.name = "product", .D = 0.03, .g_beta = -1e-3, .c0 = 0.0, .use_source = 1};
     p.nenz = 1;
     p.enz[0] = (cp_enzyme){.coating = CP_COAT_CAT, .reactant = 0, .product = 1, .rate = 0.05, .K_M = 0.5};
+    p.cp.alone_below = alone_below;
     scene_build(sc, &p);
+}
+
+/* 1 when the two scenes hold the same state bit for bit; says what differs */
+static int same_state(const scene *a, const scene *b, const char *what)
+{
+    const cp_lbm *la = a->lbm, *lb = b->lbm;
+    size_t n = la->ncells;
+    int pops = memcmp(la->fbuf, lb->fbuf, CP_Q * la->stride * sizeof(cp_real)) == 0;
+    int mom = memcmp(la->ux, lb->ux, n * sizeof(cp_real)) == 0 &&
+              memcmp(la->uy, lb->uy, n * sizeof(cp_real)) == 0 &&
+              memcmp(la->uz, lb->uz, n * sizeof(cp_real)) == 0 &&
+              memcmp(la->rho, lb->rho, n * sizeof(cp_real)) == 0;
+    int chem = 1;
+    for (int j = 0; j < 2; j++) chem &= memcmp(a->ard->c[j], b->ard->c[j], n * sizeof(cp_real)) == 0;
+    long nb = a->posts->nbeads;
+    int beads = memcmp(a->posts->x, b->posts->x, nb * sizeof(double)) == 0 &&
+                memcmp(a->posts->y, b->posts->y, nb * sizeof(double)) == 0 &&
+                memcmp(a->posts->z, b->posts->z, nb * sizeof(double)) == 0;
+    cp_check(pops, "%s: populations bitwise equal (300 coupled steps)", what);
+    cp_check(mom, "%s: moments bitwise equal", what);
+    cp_check(chem, "%s: both species bitwise equal", what);
+    cp_check(beads, "%s: bead positions bitwise equal", what);
+    cp_check(a->s->consumed[0] == b->s->consumed[0], "%s: consumed totals equal (%.17g)", what,
+             a->s->consumed[0]);
+    return pops && mom && chem && beads;
 }
 
 int main(void)
 {
-    scene a, b;
-    build(&a);
-    build(&b);
+    scene a, b, c;
+    build(&a, -1);
+    build(&b, -1);
+    build(&c, 0);
+    cp_check(a.s->alone && !c.s->alone,
+             "the default scene takes the few-beads path, alone_below = 0 the team path");
     omp_set_num_threads(1);
     cp_coupled_run(a.s, 300);
     omp_set_num_threads(2);
     cp_coupled_run(b.s, 300);
-    const cp_lbm *la = a.lbm, *lb = b.lbm;
-    size_t n = la->ncells;
-    int pops = memcmp(la->fbuf, lb->fbuf, CP_Q * la->stride * sizeof(cp_real)) == 0;
-    int mom = memcmp(la->ux, lb->ux, n * sizeof(cp_real)) == 0 &&
-              memcmp(la->uz, lb->uz, n * sizeof(cp_real)) == 0 &&
-              memcmp(la->rho, lb->rho, n * sizeof(cp_real)) == 0;
-    int chem = 1;
-    for (int j = 0; j < 2; j++) chem &= memcmp(a.ard->c[j], b.ard->c[j], n * sizeof(cp_real)) == 0;
-    long nb = a.posts->nbeads;
-    int beads = memcmp(a.posts->x, b.posts->x, nb * sizeof(double)) == 0 &&
-                memcmp(a.posts->y, b.posts->y, nb * sizeof(double)) == 0 &&
-                memcmp(a.posts->z, b.posts->z, nb * sizeof(double)) == 0;
-    cp_check(pops, "populations bitwise equal (1 vs 2 threads, 300 coupled steps)");
-    cp_check(mom, "moments bitwise equal");
-    cp_check(chem, "both species bitwise equal");
-    cp_check(beads, "bead positions bitwise equal");
-    cp_check(a.s->consumed[0] == b.s->consumed[0], "consumed totals equal (%.17g)", a.s->consumed[0]);
+    cp_coupled_run(c.s, 300);
+    same_state(&a, &b, "1 vs 2 threads");
+    same_state(&b, &c, "few-beads vs team path");
     /* the comparison means something only if the passive post moved */
-    long tip = nb - 1;
+    long tip = a.posts->nbeads - 1;
     double moved = hypot(a.posts->x[tip] - 33.0, a.posts->y[tip] - 31.0);
     cp_check(moved > 1e-9, "the passive post's tip moved (%.3e cells)", moved);
     scene_destroy(&a);
     scene_destroy(&b);
+    scene_destroy(&c);
     return cp_test_finish();
 }
