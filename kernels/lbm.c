@@ -205,21 +205,6 @@ static inline size_t odd_read_index(const cp_lbm *l, int x, int y, int z,
     return (size_t)cp_d3q19_opp[i] * l->stride + src;
 }
 
-/* Index into fbuf to which the odd step at (x,y,z) writes direction i:
- * f[i][x + c_i], or f[opp i][x] when x + c_i is behind a wall. */
-static inline size_t odd_write_index(const cp_lbm *l, int x, int y, int z,
-                                     int i)
-{
-    int dx = wrap(x + cp_d3q19_cx[i], l->nx, l->periodic[0]);
-    int dy = wrap(y + cp_d3q19_cy[i], l->ny, l->periodic[1]);
-    int dz = wrap(z + cp_d3q19_cz[i], l->nz, l->periodic[2]);
-    size_t self = (size_t)x + (size_t)l->nx * ((size_t)y + (size_t)l->ny * z);
-    if (dx < 0 || dy < 0 || dz < 0)
-        return (size_t)cp_d3q19_opp[i] * l->stride + self;
-    size_t dst = (size_t)dx + (size_t)l->nx * ((size_t)dy + (size_t)l->ny * dz);
-    return (size_t)i * l->stride + dst;
-}
-
 /* ---- sweeps ----------------------------------------------------------- */
 
 /* Force of cell c: the field when in use, else the constant body force. */
@@ -326,25 +311,40 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
     for (size_t r = r0; r < r1; r++) {
         const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
         const size_t row = r * (size_t)nx;
+        /* rd/wr: offsets from x; rde/wre: the one edge cell of direction i
+         * whose x - cx (read) or x + cx (write) leaves the row: the x wrap
+         * on a periodic axis, else half-way bounce-back at the x wall (the
+         * rule of odd_read_index, and its mirror for writes: f[i][x + c_i],
+         * or f[opp i][x] behind a wall; resolved once per row) */
         ptrdiff_t rd[CP_Q], wr[CP_Q];
+        size_t rde[CP_Q], wre[CP_Q];
+        const int px = l->periodic[0];
         for (int i = 0; i < CP_Q; i++) {
             const int cx = cp_d3q19_cx[i], o = cp_d3q19_opp[i];
             int sy = wrap(y - cp_d3q19_cy[i], ny, l->periodic[1]);
             int sz = wrap(z - cp_d3q19_cz[i], nz, l->periodic[2]);
-            if (sy < 0 || sz < 0)
+            const int xr = cx > 0 ? 0 : nx - 1; /* reading edge cell */
+            if (sy < 0 || sz < 0) {
                 rd[i] = (ptrdiff_t)((size_t)i * S + row);
-            else
-                rd[i] = (ptrdiff_t)((size_t)o * S +
-                                    (size_t)nx * ((size_t)sy + (size_t)ny * sz)) -
-                        cx;
+                rde[i] = (size_t)i * S + row + (size_t)xr;
+            } else {
+                const size_t src = (size_t)nx * ((size_t)sy + (size_t)ny * sz);
+                rd[i] = (ptrdiff_t)((size_t)o * S + src) - cx;
+                rde[i] = px ? (size_t)o * S + src + (size_t)(cx > 0 ? nx - 1 : 0)
+                            : (size_t)i * S + row + (size_t)xr;
+            }
             int dy = wrap(y + cp_d3q19_cy[i], ny, l->periodic[1]);
             int dz = wrap(z + cp_d3q19_cz[i], nz, l->periodic[2]);
-            if (dy < 0 || dz < 0)
+            const int xw = cx < 0 ? 0 : nx - 1; /* writing edge cell */
+            if (dy < 0 || dz < 0) {
                 wr[i] = (ptrdiff_t)((size_t)o * S + row);
-            else
-                wr[i] = (ptrdiff_t)((size_t)i * S +
-                                    (size_t)nx * ((size_t)dy + (size_t)ny * dz)) +
-                        cx;
+                wre[i] = (size_t)o * S + row + (size_t)xw;
+            } else {
+                const size_t dst = (size_t)nx * ((size_t)dy + (size_t)ny * dz);
+                wr[i] = (ptrdiff_t)((size_t)i * S + dst) + cx;
+                wre[i] = px ? (size_t)i * S + dst + (size_t)(cx < 0 ? nx - 1 : 0)
+                            : (size_t)o * S + row + (size_t)xw;
+            }
         }
         for (int a = 0; a < nx; a += CP_LBM_CHUNK) {
             const int n = nx - a < CP_LBM_CHUNK ? nx - a : CP_LBM_CHUNK;
@@ -356,9 +356,8 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                 const cp_real *restrict src = fb + rd[i] + a;
                 cp_real *restrict dst = buf + i * CP_LBM_CHUNK;
                 for (int k = k0; k < k1; k++) dst[k] = src[k];
-                if (k0 == 1) dst[0] = fb[odd_read_index(l, 0, y, z, i)];
-                if (k1 == n - 1 && n > 0)
-                    dst[n - 1] = fb[odd_read_index(l, nx - 1, y, z, i)];
+                if (k0 == 1) dst[0] = fb[rde[i]];
+                if (k1 == n - 1 && n > 0) dst[n - 1] = fb[rde[i]];
             }
             if (co) collide_chunk(l, buf, row + (size_t)a, n, ff, sm);
             for (int i = 0; i < CP_Q; i++) {
@@ -369,9 +368,8 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                 const cp_real *restrict src = buf + i * CP_LBM_CHUNK;
                 cp_real *restrict dst = fb + wr[i] + a;
                 for (int k = k0; k < k1; k++) dst[k] = src[k];
-                if (k0 == 1) fb[odd_write_index(l, 0, y, z, i)] = src[0];
-                if (k1 == n - 1 && n > 0)
-                    fb[odd_write_index(l, nx - 1, y, z, i)] = src[n - 1];
+                if (k0 == 1) fb[wre[i]] = src[0];
+                if (k1 == n - 1 && n > 0) fb[wre[i]] = src[n - 1];
             }
         }
     }
