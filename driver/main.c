@@ -456,20 +456,22 @@ static double *read_column(cp_output *out, const char *name, long n)
     return v;
 }
 
-/* Spectrum and class of each passive post (only >= 0: that post only) from the
- * time series of out; printed and stored as /analysis/NAME attributes. */
+/* Spectrum and class of every post, coated or passive (only >= 0: that post
+ * only), from the time series of out; printed and stored as /analysis/NAME
+ * attributes. The coated posts matter too: the paper's Figs. 5-6 class the UR
+ * post by kappa_b, and Fig. 1's CAT post should stay upright. */
 static void analyse(const cp_scenario *sc, cp_output *out, const char *h5path, int only)
 {
     long n = cp_output_rows(out);
     int any = 0;
-    for (int p = 0; p < sc->n_posts; p++) any |= sc->posts[p].enzyme < 0 && (only < 0 || p == only);
+    for (int p = 0; p < sc->n_posts; p++) any |= only < 0 || p == only;
     if (!any) return;
     double *t = read_column(out, "time", n);
     printf("analysis (transient %g s, %ld samples every %g s):\n", sc->transient, n,
            sc->output_interval);
     for (int p = 0; p < sc->n_posts; p++) {
         const cp_post *q = &sc->posts[p];
-        if (q->enzyme >= 0 || (only >= 0 && p != only)) continue;
+        if (only >= 0 && p != only) continue;
         char b[3][CP_NAME_MAX + 32];
         double *xyz[3];
         const char *ax[3] = {"tip_x", "tip_y", "tip_z"};
