@@ -219,6 +219,18 @@ def case_layout(a):
         an = f["analysis/passive"].attrs if "analysis/passive" in f else {}
         check("label" in an and "f_mHz" in an and "resolution_mHz" in an,
               "/analysis/passive has label, f_mHz, resolution_mHz")
+        act = f["analysis/active"].attrs if "analysis/active" in f else {}
+        check("label" in act, "the coated post is classed too (/analysis/active)")
+        labels = {p: f[f"analysis/{p}"].attrs["label"] for p in ("active", "passive")
+                  if f"analysis/{p}" in f and "label" in f[f"analysis/{p}"].attrs}
+    # the table of single runs (driver/plot/summarise_runs.py) lists both posts
+    rc, out, err = run("/usr/bin/python3",
+                       os.path.join(a.src, "driver", "plot", "summarise_runs.py"), prefix + ".h5", cwd=w)
+    rows = [r.split(",") for r in out.strip().splitlines()]
+    got = {r[1]: r[2] for r in rows[1:] if len(r) > 2}
+    check(rc == 0 and rows and rows[0][:3] == ["run", "post", "label"] and got == labels,
+          f"summarise_runs.py: one row per post with its label ({got} vs {labels}; rc {rc} {err.strip()[:80]})")
+    with h5py.File(prefix + ".h5", "r") as f:
         check(len(f["fields"]) == 5, f"5 snapshots (steps 0, 500, ..., 2000): {len(f['fields'])}")
         xmf = open(prefix + ".xmf").read()
         refs = re.findall(r'Format="HDF">([^<]+)</DataItem>', xmf)
