@@ -267,6 +267,50 @@ static void buoyancy_sign(void)
     cp_ard_destroy(&a);
 }
 
+/* cp_ard_set_force: the field equals body force + cp_ard_add_buoyancy bit for
+ * bit (it replaces a memset and that call in the coupled step), on 1 and 2
+ * threads; clear_sources = 1 zeroes every source field, 0 leaves it alone. */
+static void set_force(void)
+{
+    const int walls[3] = {0, 0, 0};
+    cp_ard *a = make(13, 7, 5, walls, 2, 1, NULL, 1.0);
+    const size_t n = a->ncells;
+    unsigned seed = 7;
+    for (int j = 0; j < 2; j++)
+        for (size_t c = 0; c < n; c++) a->c[j][c] = (cp_real)(0.5 + urand(&seed));
+    cp_real *ref = calloc(n, sizeof *ref), *keep = malloc(n * sizeof(cp_real)), *f[3];
+    for (int k = 0; k < 3; k++) f[k] = malloc(n * sizeof(cp_real));
+    const double body[3] = {1e-4, -2e-4, 3e-4};
+    for (size_t c = 0; c < n; c++) ref[c] = (cp_real)body[2];
+    cp_ard_add_buoyancy(a, ref);
+    for (int th = 1; th <= 2; th++)
+        for (int clear = 0; clear <= 1; clear++) {
+            for (int j = 0; j < 2; j++)
+                for (size_t c = 0; c < n; c++) a->src[j][c] = (cp_real)(urand(&seed) - 0.5);
+            memcpy(keep, a->src[1], n * sizeof(cp_real));
+            for (int k = 0; k < 3; k++)
+                for (size_t c = 0; c < n; c++) f[k][c] = (cp_real)99;
+            omp_set_num_threads(th);
+#pragma omp parallel
+            cp_ard_set_force(a, body, f[0], f[1], f[2], clear);
+            int same = memcmp(f[2], ref, n * sizeof(cp_real)) == 0, flat = 1, zero = 1;
+            for (size_t c = 0; c < n; c++) {
+                flat &= f[0][c] == (cp_real)body[0] && f[1][c] == (cp_real)body[1];
+                for (int j = 0; j < 2; j++) zero &= a->src[j][c] == 0;
+            }
+            cp_check(same && flat, "set_force (%d thread%s, clear %d): fx, fy = body force, fz = "
+                     "body + buoyancy bit for bit", th, th > 1 ? "s" : "", clear);
+            int kept = memcmp(keep, a->src[1], n * sizeof(cp_real)) == 0;
+            cp_check(clear ? zero : kept, "set_force clear_sources = %d: source fields %s", clear,
+                     clear ? "all zero" : "untouched");
+        }
+    omp_set_num_threads(2);
+    for (int k = 0; k < 3; k++) free(f[k]);
+    free(ref);
+    free(keep);
+    cp_ard_destroy(&a);
+}
+
 static void empty(void)
 {
     cp_ard_params p;
@@ -285,6 +329,7 @@ static void empty(void)
 int main(void)
 {
     positivity();
+    set_force();
     errors();
     const int walls[3] = {0, 0, 0}, per[3] = {1, 1, 1}, mixed[3] = {1, 0, 1};
     threads("paper box 40x40x10, walls", 40, 40, 10, walls, 0);
