@@ -33,6 +33,11 @@ typedef struct {
                     const double *restrict vy, const double *restrict vz,
                     cp_real *restrict fx, cp_real *restrict fy,
                     cp_real *restrict fz, int team);
+    void (*interp3_span)(const cp_ib *ib, long b0, long b1, const cp_real *restrict fx,
+                         const cp_real *restrict fy, const cp_real *restrict fz,
+                         double *restrict ox, double *restrict oy, double *restrict oz);
+    void (*stencil_span)(cp_ib *ib, long b0, long b1, const double *restrict x,
+                         const double *restrict y, const double *restrict z);
 } cp_ib_ops;
 
 struct cp_ib {
@@ -268,6 +273,25 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
         const double *vv[3] = {vx, vy, vz};                                    \
         cp_real *ff[3] = {fx, fy, fz};                                         \
         spread_tiles(ib, vv, ff, 3, S, team);                                        \
+    }                                                                          \
+    static void interp3span_##NAME(const cp_ib *ib, long b0, long b1,          \
+                                   const cp_real *restrict fx,                 \
+                                   const cp_real *restrict fy,                 \
+                                   const cp_real *restrict fz,                 \
+                                   double *restrict ox, double *restrict oy,   \
+                                   double *restrict oz)                        \
+    {                                                                          \
+        const cp_real *ff[3] = {fx, fy, fz};                                   \
+        double *oo[3] = {ox, oy, oz};                                          \
+        for (long b = b0; b < b1; b++) interp_one(ib, b, ff, oo, 3, S);        \
+    }                                                                          \
+    static void stencilspan_##NAME(cp_ib *ib, long b0, long b1,                \
+                                   const double *restrict x,                   \
+                                   const double *restrict y,                   \
+                                   const double *restrict z)                   \
+    {                                                                          \
+        const double *pos[3] = {x, y, z};                                      \
+        for (long b = b0; b < b1; b++) stencil_one(ib, b, pos, PHI, S);        \
     }
 
 CP_IB_INSTANCE(peskin4, cp_delta_peskin4, 4)
@@ -276,7 +300,7 @@ CP_IB_INSTANCE(linear2, cp_delta_linear2, 2)
 
 #define CP_IB_OPS(NAME)                                                        \
     {stencil_##NAME, interp1_##NAME, interp3_##NAME, spread1_##NAME,           \
-     spread3_##NAME}
+     spread3_##NAME, interp3span_##NAME, stencilspan_##NAME}
 static const cp_ib_ops cp_ib_ops_table[3] = {
     CP_IB_OPS(peskin4), CP_IB_OPS(roma3), CP_IB_OPS(linear2)};
 static const char *const cp_ib_names[3] = {"peskin4", "roma3", "linear2"};
@@ -467,12 +491,22 @@ cp_status cp_ib_set_positions(cp_ib *ib, long nb, const double *restrict x,
     return ib->status;
 }
 
-cp_status cp_ib_set_positions_alone(cp_ib *ib, long nb, const double *restrict x,
-                                    const double *restrict y,
-                                    const double *restrict z)
+void cp_ib_interp_vec_span(const cp_ib *ib, long b0, long b1, const cp_real *restrict fx,
+                           const cp_real *restrict fy, const cp_real *restrict fz,
+                           double *restrict ox, double *restrict oy, double *restrict oz)
+{
+    ib->ops.interp3_span(ib, b0, b1, fx, fy, fz, ox, oy, oz);
+}
+
+void cp_ib_stencil_span(cp_ib *ib, long b0, long b1, const double *restrict x,
+                        const double *restrict y, const double *restrict z)
+{
+    ib->ops.stencil_span(ib, b0, b1, x, y, z);
+}
+
+cp_status cp_ib_bin(cp_ib *ib, long nb)
 {
     if (nb < 0 || nb > ib->cap) return CP_ERR_PARAM;
-    ib->ops.stencil(ib, nb, x, y, z, 0);
     bin_beads(ib, nb);
     return ib->status;
 }
@@ -483,12 +517,6 @@ void cp_ib_interp_scalar(const cp_ib *ib, const cp_real *restrict field,
                          double *restrict out)
 {
     ib->ops.interp1(ib, field, out, 1, 0, NULL);
-}
-
-void cp_ib_interp_scalar_alone(const cp_ib *ib, const cp_real *restrict field,
-                               double *restrict out)
-{
-    ib->ops.interp1(ib, field, out, 0, 0, NULL);
 }
 
 void cp_ib_interp_scalar_some(const cp_ib *ib, const cp_real *restrict field, long n,
@@ -509,14 +537,6 @@ void cp_ib_interp_vec(const cp_ib *ib, const cp_real *restrict fx,
                       double *restrict oz)
 {
     ib->ops.interp3(ib, fx, fy, fz, ox, oy, oz, 1);
-}
-
-void cp_ib_interp_vec_alone(const cp_ib *ib, const cp_real *restrict fx,
-                            const cp_real *restrict fy, const cp_real *restrict fz,
-                            double *restrict ox, double *restrict oy,
-                            double *restrict oz)
-{
-    ib->ops.interp3(ib, fx, fy, fz, ox, oy, oz, 0);
 }
 
 void cp_ib_spread_scalar(const cp_ib *ib, const double *restrict val,

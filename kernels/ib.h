@@ -26,12 +26,16 @@
  * Threads: every routine work-shares with orphaned "omp for"/"omp single"
  * constructs, so it can be called by all threads of an enclosing parallel
  * region (like cp_lbm_sweep) or serially outside one. Each ends with a
- * barrier. Every routine also has an _alone twin for ONE thread (e.g. inside
- * an "omp single" that holds a whole phase): plain loops, no work-sharing,
- * no barrier, the same result bit for bit. For the paper's scenes (tens of
- * beads) the barriers cost more than the work, so the coupled step runs its
- * IB and posts phases alone below a number of beads (step.h). Tiles are at least the kernel width wide and processed in up to
- * 2x2x2 colours, so no two threads write one cell within a colour; within a
+ * barrier. The spreads and the interpolation at selected beads also have
+ * _alone twins for ONE thread (e.g. inside an "omp single" that holds a
+ * whole phase), and the bead update has _span pieces for one thread's share
+ * of the beads: plain loops, no work-sharing, no barrier, the same result
+ * bit for bit. For the paper's scenes (tens of beads) the barriers cost more
+ * than the work, so the coupled step runs its IB and posts phases alone
+ * below a number of beads (step.h).
+ *
+ * Tiles are at least the kernel width wide and processed in up to 2x2x2
+ * colours, so no two threads write one cell within a colour; within a
  * tile beads are added in increasing index order and colours and tiles in a
  * fixed order, which fixes the order of additions into every cell.
  */
@@ -92,17 +96,22 @@ cp_status cp_ib_set_positions(cp_ib *ib, long nb, const double *restrict x,
 long cp_ib_nbeads(const cp_ib *ib);
 
 /* The _alone twins (see "Threads" above): called by one thread, no barrier. */
-cp_status cp_ib_set_positions_alone(cp_ib *ib, long nb, const double *restrict x,
-                                    const double *restrict y,
-                                    const double *restrict z);
-void cp_ib_interp_scalar_alone(const cp_ib *ib, const cp_real *restrict field,
-                               double *restrict out);
-void cp_ib_interp_vec_alone(const cp_ib *ib, const cp_real *restrict fx,
-                            const cp_real *restrict fy, const cp_real *restrict fz,
-                            double *restrict ox, double *restrict oy,
-                            double *restrict oz);
 void cp_ib_interp_scalar_some_alone(const cp_ib *ib, const cp_real *restrict field,
                                     long n, const long *beads, double *restrict out);
+/* Pieces of a bead update fused per bead (interpolate, move, re-stencil;
+ * coupled step): one thread's share [b0, b1) of the bound beads, in bead
+ * order, no work-sharing, no barrier. cp_ib_interp_vec_span reads the
+ * stencils of the last binding; cp_ib_stencil_span overwrites those of
+ * [b0, b1) from new positions (arrays of all beads); once every thread has
+ * written its stencils (a barrier), ONE thread calls cp_ib_bin(ib, nb) to
+ * rebuild the tile bins. Together: cp_ib_set_positions, bit for bit.
+ * cp_ib_bin errors as cp_ib_set_positions. */
+void cp_ib_interp_vec_span(const cp_ib *ib, long b0, long b1, const cp_real *restrict fx,
+                           const cp_real *restrict fy, const cp_real *restrict fz,
+                           double *restrict ox, double *restrict oy, double *restrict oz);
+void cp_ib_stencil_span(cp_ib *ib, long b0, long b1, const double *restrict x,
+                        const double *restrict y, const double *restrict z);
+cp_status cp_ib_bin(cp_ib *ib, long nb);
 void cp_ib_spread_scalar_alone(const cp_ib *ib, const double *restrict val,
                                cp_real *restrict field);
 void cp_ib_spread_vec_alone(const cp_ib *ib, const double *restrict vx,

@@ -530,7 +530,9 @@ void cp_posts_forces(cp_posts *ps)
 {
     const int np = ps->nposts;
     const long nb = ps->nbeads;
-#pragma omp for schedule(static)
+    /* nowait: the cell list reads only positions; the single's barrier
+     * then also ends every thread's elastic share */
+#pragma omp for schedule(static) nowait
     for (int q = 0; q < np; q++) post_elastic(ps, q);
 #pragma omp single
     build_cells(ps);
@@ -547,34 +549,29 @@ void cp_posts_forces_alone(cp_posts *ps)
     for (long b = 0; b < ps->nbeads; b++) bead_steric(ps, b);
 }
 
-static inline __attribute__((always_inline)) void advance_range(cp_posts *ps,
-                                                               const int team)
+/* r += dt (u + M F) for bead b */
+static inline __attribute__((always_inline)) void advance_bead(cp_posts *ps, long b)
 {
-    const long nb = ps->nbeads;
-    const double dt = ps->par.dt, c6 = 6.0 * M_PI * ps->par.eta;
+    const double dt = ps->par.dt;
     const int fluid = !ps->par.no_fluid, mob = ps->par.use_mobility || ps->par.no_fluid;
-    double *restrict x = ps->x, *restrict y = ps->y, *restrict z = ps->z;
-#define CP_ADVANCE_BEAD(b)                                                         \
-    do {                                                                           \
-        const double M = mob ? 1.0 / (c6 * ps->spec[ps->post_of[b]].a) : 0.0;      \
-        double vx = M * ps->fx[b], vy = M * ps->fy[b], vz = M * ps->fz[b];         \
-        if (fluid) { vx += ps->ux[b]; vy += ps->uy[b]; vz += ps->uz[b]; }          \
-        x[b] += dt * vx;                                                           \
-        y[b] += dt * vy;                                                           \
-        z[b] += dt * vz;                                                           \
-    } while (0)
-    if (team) {
-#pragma omp for schedule(static)
-        for (long b = 0; b < nb; b++) CP_ADVANCE_BEAD(b);
-    } else {
-        for (long b = 0; b < nb; b++) CP_ADVANCE_BEAD(b);
-    }
-#undef CP_ADVANCE_BEAD
+    const double M = mob ? 1.0 / (6.0 * M_PI * ps->par.eta * ps->spec[ps->post_of[b]].a) : 0.0;
+    double vx = M * ps->fx[b], vy = M * ps->fy[b], vz = M * ps->fz[b];
+    if (fluid) { vx += ps->ux[b]; vy += ps->uy[b]; vz += ps->uz[b]; }
+    ps->x[b] += dt * vx;
+    ps->y[b] += dt * vy;
+    ps->z[b] += dt * vz;
 }
 
-void cp_posts_advance(cp_posts *ps) { advance_range(ps, 1); }
+void cp_posts_advance(cp_posts *ps)
+{
+#pragma omp for schedule(static)
+    for (long b = 0; b < ps->nbeads; b++) advance_bead(ps, b);
+}
 
-void cp_posts_advance_alone(cp_posts *ps) { advance_range(ps, 0); }
+void cp_posts_advance_span(cp_posts *ps, long b0, long b1)
+{
+    for (long b = b0; b < b1; b++) advance_bead(ps, b);
+}
 
 /* ---- diagnostics ------------------------------------------------------------ */
 

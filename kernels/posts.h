@@ -149,11 +149,13 @@ void cp_posts_forces(cp_posts *ps);
  * Work-shared, ends with a barrier. */
 void cp_posts_advance(cp_posts *ps);
 
-/* The same two for ONE thread (inside an "omp single" holding the whole
+/* cp_posts_forces for ONE thread (inside an "omp single" holding the whole
  * phase, or serial code): no work-sharing, no barrier, the same result bit
- * for bit. The coupled step uses them for few beads (params.alone_below in step.h). */
+ * for bit. The coupled step uses it for few beads (params.alone_below in
+ * step.h). */
 void cp_posts_forces_alone(cp_posts *ps);
-void cp_posts_advance_alone(cp_posts *ps);
+/* Advance beads [b0, b1) only (one thread's share of a fused bead update). */
+void cp_posts_advance_span(cp_posts *ps, long b0, long b1);
 
 /* Total potential energy of the current positions (elastic + anchor +
  * steric). Serial, fixed order. */

@@ -247,9 +247,13 @@ static inline __attribute__((always_inline)) void enzymes(cp_coupled *s, const i
         const long nc = s->ncoated;
         const long *cb = s->coated;
         if (team) {
-            cp_ib_interp_scalar_some(s->ib, a->c[j], nc, cb, s->cbead);
-#pragma omp for schedule(static)
-            for (long k = 0; k < nc; k++) bead_rate(s, j, cb[k]);
+            /* each thread its share of the coated beads: C there, then the
+             * rate (one barrier for both) */
+            size_t k0, k1;
+            cp_team_rows((size_t)nc, &k0, &k1);
+            cp_ib_interp_scalar_some_alone(s->ib, a->c[j], (long)(k1 - k0), cb + k0, s->cbead);
+            for (size_t k = k0; k < k1; k++) bead_rate(s, j, cb[k]);
+            cp_team_barrier();
             cp_ib_spread_scalar(s->ib, s->rbead, a->src[j]);
         } else {
             cp_ib_interp_scalar_some_alone(s->ib, a->c[j], nc, cb, s->cbead);
@@ -317,19 +321,32 @@ static void bead_blowup(cp_coupled *s, cp_status st, long n)
             (int)floor(s->prev[3 * b + 1]), (int)floor(s->prev[3 * b + 2]));
 }
 
-/* Step 5 for one thread alone: the same operations as the team path. */
-static cp_status beads_alone(cp_coupled *s)
+/* Step 5 for beads [b0, b1), fused per bead: u^n at r^n (the stencils of
+ * the last binding), r^{n+k}, and the new stencil; no barrier. Each bead is
+ * touched by one thread only, so any split gives the same bits. */
+static void beads_span(cp_coupled *s, long b0, long b1)
 {
     cp_posts *ps = s->posts;
     const cp_lbm *l = s->lbm;
-    cp_ib_interp_vec_alone(s->ib, l->ux, l->uy, l->uz, ps->ux, ps->uy, ps->uz);
-    for (long b = 0; b < ps->nbeads; b++) {
+    cp_ib_interp_vec_span(s->ib, b0, b1, l->ux, l->uy, l->uz, ps->ux, ps->uy, ps->uz);
+    for (long b = b0; b < b1; b++) {
         s->prev[3 * b] = ps->x[b];
         s->prev[3 * b + 1] = ps->y[b];
         s->prev[3 * b + 2] = ps->z[b];
     }
-    cp_posts_advance_alone(ps);
-    return cp_ib_set_positions_alone(s->ib, ps->nbeads, ps->x, ps->y, ps->z);
+    cp_posts_advance_span(ps, b0, b1);
+    cp_ib_stencil_span(s->ib, b0, b1, ps->x, ps->y, ps->z);
+}
+
+/* The end of step 5 and of the step (one thread): tile bins, blow-up
+ * report, counters. */
+static void beads_finish(cp_coupled *s, long n)
+{
+    cp_status st = cp_ib_bin(s->ib, s->posts->nbeads);
+    if (st != CP_OK) bead_blowup(s, st, n);
+    s->force_valid = 1;
+    s->step = n + 1;
+    s->lbm->step = n + 1;
 }
 
 void cp_coupled_step(cp_coupled *s)
@@ -398,37 +415,24 @@ void cp_coupled_step(cp_coupled *s)
         }
         tick(s, CP_PHASE_FTCS, &t0);
     }
-    /* 5. beads */
-    if (do_ib && !s->freeze_posts && alone) {
-        /* the whole phase and the step's end in one single: its barrier is
-         * the one that ends the step */
+    /* 5. beads, and the step's end in the same single */
+    if (do_ib && !s->freeze_posts) {
+        if (alone) {
 #pragma omp single
-        {
-            cp_status st = beads_alone(s);
-            if (st != CP_OK) bead_blowup(s, st, n);
-            s->force_valid = 1;
-            s->step = n + 1;
-            l->step = n + 1;
+            {
+                beads_span(s, 0, s->posts->nbeads);
+                beads_finish(s, n);
+            }
+        } else {
+            size_t b0, b1;
+            cp_team_rows((size_t)s->posts->nbeads, &b0, &b1);
+            beads_span(s, (long)b0, (long)b1);
+            cp_team_barrier();
+#pragma omp single
+            beads_finish(s, n);
         }
         tick(s, CP_PHASE_BEADS, &t0);
         return;
-    }
-    if (do_ib && !s->freeze_posts) {
-        cp_posts *ps = s->posts;
-        cp_ib_interp_vec(s->ib, l->ux, l->uy, l->uz, ps->ux, ps->uy, ps->uz);
-#pragma omp for schedule(static)
-        for (long b = 0; b < ps->nbeads; b++) {
-            s->prev[3 * b] = ps->x[b];
-            s->prev[3 * b + 1] = ps->y[b];
-            s->prev[3 * b + 2] = ps->z[b];
-        }
-        cp_posts_advance(ps);
-        cp_status st = cp_ib_set_positions(s->ib, ps->nbeads, ps->x, ps->y, ps->z);
-        if (st != CP_OK) {
-#pragma omp single
-            bead_blowup(s, st, n);
-        }
-        tick(s, CP_PHASE_BEADS, &t0);
     }
 #pragma omp single
     {
