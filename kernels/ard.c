@@ -829,13 +829,16 @@ static void buoyancy_pass(cp_ard *a, const double *body, cp_real *fx, cp_real *f
     const size_t nrows = a->nrows;
     size_t r0, r1;
     thread_rows(nrows, &r0, &r1);
-    if (clear_sources)
-        for (int j = 0; j < M; j++)
-            if (a->src[j]) memset(a->src[j] + r0 * nx, 0, (r1 - r0) * nx * sizeof(cp_real));
     for (size_t r = r0; r < r1; r++)
         for (int j = 0; j < M; j++)
             a->rowsum[(size_t)j * nrows + r] = row_sum(a->c[j] + r * nx, nx);
 #pragma omp barrier
+    /* after the barrier: a thread still summing the last step's sources
+     * (the coupled step's bead single, which ends without a barrier) has
+     * finished before any thread clears them */
+    if (clear_sources)
+        for (int j = 0; j < M; j++)
+            if (a->src[j]) memset(a->src[j] + r0 * nx, 0, (r1 - r0) * nx * sizeof(cp_real));
     /* every thread sums all rows in the same order: the same mean for any
      * team size, and equal to cp_ard_total()/ncells bitwise */
     double mean[CP_ARD_MAX_SPECIES];

@@ -188,7 +188,8 @@ void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz);
  * a second pass over fz. With no species it only sets the constant body
  * force. clear_sources = 1 also zeroes every source field (before the
  * enzymes spread this step's rates): the same rows, no pass or barrier of its
- * own. Work-shared over rows, ends with a barrier: all threads or serial. */
+ * own, after the pass's first barrier (a thread may still be reading them
+ * when the others enter). Work-shared over rows, ends with a barrier: all threads or serial. */
 void cp_ard_set_force(cp_ard *a, const double body[3], cp_real *fx, cp_real *fy,
                       cp_real *fz, int clear_sources);
 

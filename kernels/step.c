@@ -338,6 +338,17 @@ static void beads_span(cp_coupled *s, long b0, long b1)
     cp_ib_stencil_span(s->ib, b0, b1, ps->x, ps->y, ps->z);
 }
 
+/* The amounts the sources added this chemistry step, into the running
+ * totals (one thread; fixed order). */
+static void reaction_totals(cp_coupled *s)
+{
+    for (int j = 0; j < s->ard->nspecies; j++) {
+        double q = cp_ard_source_total(s->ard, j);
+        if (q < 0) s->consumed[j] -= q;
+        else s->produced[j] += q;
+    }
+}
+
 /* The end of step 5 and of the step (one thread): tile bins, blow-up
  * report, counters. */
 static void beads_finish(cp_coupled *s, long n)
@@ -349,10 +360,12 @@ static void beads_finish(cp_coupled *s, long n)
     s->lbm->step = n + 1;
 }
 
-void cp_coupled_step(cp_coupled *s)
+/* Step n -> n + 1 (all threads, n from the caller: with few beads the step
+ * ends in a "single nowait" that writes s->step while the other threads may
+ * already be in the next step). */
+static void step_n(cp_coupled *s, const long n)
 {
     cp_lbm *l = s->lbm;
-    const long n = s->step;
     const int do_ib = s->posts && n % s->k_ib == 0;
     const int do_chem = s->ard && n % s->k_chem == 0;
     const int do_enz = do_chem && s->nenz > 0;
@@ -380,6 +393,9 @@ void cp_coupled_step(cp_coupled *s)
                                        l->fx, l->fy, l->fz);
                 s->t_split = s->timing ? wtime() : 0;
                 if (do_enz) enzymes(s, 0);
+                /* set here, before this single's barrier, so that no thread
+                 * reads it while the nowait bead update below writes */
+                s->force_valid = 1;
             }
             /* thread 0 splits the phase at the time the single recorded */
             tick_at(s, CP_PHASE_IB, s->t_split, &t0);
@@ -403,23 +419,42 @@ void cp_coupled_step(cp_coupled *s)
         cp_ard_step(s->ard, l->ux, l->uy, l->uz);
         if (s->nenz > 0) {
             balance_products(s);
-            /* nowait: the sources are final (balance_products ended with a
+            /* with few beads the bead update's single does it (below); else
+             * nowait: the sources are final (balance_products ended with a
              * barrier) and are cleared again only in the next step's
-             * cp_ard_set_force, behind the barrier that ends this step */
+             * cp_ard_set_force, behind the barrier that ends the team path's
+             * step */
+            if (!(alone && do_ib && !s->freeze_posts)) {
 #pragma omp single nowait
-            for (int j = 0; j < s->ard->nspecies; j++) {
-                double q = cp_ard_source_total(s->ard, j);
-                if (q < 0) s->consumed[j] -= q;
-                else s->produced[j] += q;
+                reaction_totals(s);
             }
         }
         tick(s, CP_PHASE_FTCS, &t0);
     }
     /* 5. beads, and the step's end in the same single */
     if (do_ib && !s->freeze_posts) {
-        if (alone) {
+        /* does the next step begin with the force-field pass? */
+        const int next_forces = (n + 1) % s->k_ib == 0 || (s->ard && (n + 1) % s->k_chem == 0);
+        if (alone && next_forces) {
+            /* nowait: the other threads go on into the next step's force
+             * field pass (it reads C and writes the force and source fields,
+             * which the bead update does not touch); its first barrier waits
+             * for this thread, so the next step's bead forces see the new
+             * positions. (A next step without that pass would start with
+             * the sweep, which rewrites the velocities read here: then the
+             * barrier stays.) */
+#pragma omp single nowait
+            {
+                /* the next step clears the sources only after the first
+                 * barrier of its force pass, which waits for this thread */
+                if (do_enz) reaction_totals(s);
+                beads_span(s, 0, s->posts->nbeads);
+                beads_finish(s, n);
+            }
+        } else if (alone) {
 #pragma omp single
             {
+                if (do_enz) reaction_totals(s);
                 beads_span(s, 0, s->posts->nbeads);
                 beads_finish(s, n);
             }
@@ -442,12 +477,22 @@ void cp_coupled_step(cp_coupled *s)
     }
 }
 
+void cp_coupled_step(cp_coupled *s)
+{
+    const long n = s->step; /* every thread reads it before anyone writes */
+    cp_team_barrier();
+    step_n(s, n);
+    cp_team_barrier(); /* the next call's read of s->step comes after the write */
+}
+
 void cp_coupled_run(cp_coupled *s, long nsteps)
 {
-    const long end = s->step + nsteps;
+    const long start = s->step;
 #pragma omp parallel
     {
-        while (s->step < end) cp_coupled_step(s);
+        /* each thread counts the steps itself: s->step is written by the
+         * thread that ends a step, possibly while others are in the next */
+        for (long n = start; n < start + nsteps; n++) step_n(s, n);
     }
 }
 

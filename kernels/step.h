@@ -40,9 +40,11 @@
  * cp_coupled_run opens one region for many steps. With few beads (fewer
  * than params.alone_below, CP_COUPLED_ALONE_BELOW = 64 by default) one
  * thread does the bead forces, the spread and the enzymes inside one
- * "omp single", and the bead update likewise: two barriers instead of about
- * twenty, the same arithmetic. Results are bitwise identical for any thread
- * count.
+ * "omp single", and the bead update likewise, without a barrier at its end
+ * (the other threads start the next step's force-field pass meanwhile):
+ * about five barriers per step instead of about twenty, the same arithmetic.
+ * cp_coupled_run therefore counts steps per thread; cp_coupled_step ends
+ * with a barrier. Results are bitwise identical for any thread count.
  */
 #ifndef CP_STEP_H
 #define CP_STEP_H
