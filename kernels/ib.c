@@ -19,14 +19,12 @@
 #define SPB (3 * W4) /* stencil entries per bead */
 
 typedef struct {
-    void (*stencil)(cp_ib *ib, long nb, const double *restrict x,
-                    const double *restrict y, const double *restrict z, int team);
     void (*interp1)(const cp_ib *ib, const cp_real *restrict f,
                     double *restrict o, int team, long nsel, const long *sel);
     void (*interp3)(const cp_ib *ib, const cp_real *restrict fx,
                     const cp_real *restrict fy, const cp_real *restrict fz,
                     double *restrict ox, double *restrict oy,
-                    double *restrict oz, int team);
+                    double *restrict oz);
     void (*spread1)(const cp_ib *ib, const double *restrict v,
                     cp_real *restrict f, int team);
     void (*spread3)(const cp_ib *ib, const double *restrict vx,
@@ -104,20 +102,6 @@ stencil_one(cp_ib *ib, long b, const double *const pos[3],
             ib->bead_tile[b] =
                 cell[0] + ib->ntiles[0] * (cell[1] + ib->ntiles[1] * cell[2]);
         }
-    }
-}
-
-static inline __attribute__((always_inline)) void
-stencil_range(cp_ib *ib, long nb, const double *restrict x,
-              const double *restrict y, const double *restrict z,
-              double (*phi)(double), const int S, const int team)
-{
-    const double *pos[3] = {x, y, z};
-    if (team) {
-#pragma omp for schedule(static)
-        for (long b = 0; b < nb; b++) stencil_one(ib, b, pos, phi, S);
-    } else {
-        for (long b = 0; b < nb; b++) stencil_one(ib, b, pos, phi, S);
     }
 }
 
@@ -233,36 +217,30 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
 }
 
 #define CP_IB_INSTANCE(NAME, PHI, S)                                           \
-    static void stencil_##NAME(cp_ib *ib, long nb, const double *restrict x,   \
-                               const double *restrict y,                       \
-                               const double *restrict z, int team)             \
-    {                                                                          \
-        stencil_range(ib, nb, x, y, z, PHI, S, team);                                \
-    }                                                                          \
     static void interp1_##NAME(const cp_ib *ib, const cp_real *restrict f,     \
                                double *restrict o, int team, long nsel,        \
                                const long *sel)                                \
     {                                                                          \
         const cp_real *ff[1] = {f};                                            \
         double *oo[1] = {o};                                                   \
-        interp_range(ib, ff, oo, 1, S, team, nsel, sel);                                        \
+        interp_range(ib, ff, oo, 1, S, team, nsel, sel);                       \
     }                                                                          \
     static void interp3_##NAME(const cp_ib *ib, const cp_real *restrict fx,    \
                                const cp_real *restrict fy,                     \
                                const cp_real *restrict fz,                     \
                                double *restrict ox, double *restrict oy,       \
-                               double *restrict oz, int team)                  \
+                               double *restrict oz)                            \
     {                                                                          \
         const cp_real *ff[3] = {fx, fy, fz};                                   \
         double *oo[3] = {ox, oy, oz};                                          \
-        interp_range(ib, ff, oo, 3, S, team, 0, NULL);                                        \
+        interp_range(ib, ff, oo, 3, S, 1, 0, NULL);                            \
     }                                                                          \
     static void spread1_##NAME(const cp_ib *ib, const double *restrict v,      \
                                cp_real *restrict f, int team)                  \
     {                                                                          \
         const double *vv[1] = {v};                                             \
         cp_real *ff[1] = {f};                                                  \
-        spread_tiles(ib, vv, ff, 1, S, team);                                        \
+        spread_tiles(ib, vv, ff, 1, S, team);                                  \
     }                                                                          \
     static void spread3_##NAME(const cp_ib *ib, const double *restrict vx,     \
                                const double *restrict vy,                      \
@@ -272,7 +250,7 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
     {                                                                          \
         const double *vv[3] = {vx, vy, vz};                                    \
         cp_real *ff[3] = {fx, fy, fz};                                         \
-        spread_tiles(ib, vv, ff, 3, S, team);                                        \
+        spread_tiles(ib, vv, ff, 3, S, team);                                  \
     }                                                                          \
     static void interp3span_##NAME(const cp_ib *ib, long b0, long b1,          \
                                    const cp_real *restrict fx,                 \
@@ -299,8 +277,8 @@ CP_IB_INSTANCE(roma3, cp_delta_roma3, 3)
 CP_IB_INSTANCE(linear2, cp_delta_linear2, 2)
 
 #define CP_IB_OPS(NAME)                                                        \
-    {stencil_##NAME, interp1_##NAME, interp3_##NAME, spread1_##NAME,           \
-     spread3_##NAME, interp3span_##NAME, stencilspan_##NAME}
+    {interp1_##NAME, interp3_##NAME, spread1_##NAME, spread3_##NAME,           \
+     interp3span_##NAME, stencilspan_##NAME}
 static const cp_ib_ops cp_ib_ops_table[3] = {
     CP_IB_OPS(peskin4), CP_IB_OPS(roma3), CP_IB_OPS(linear2)};
 static const char *const cp_ib_names[3] = {"peskin4", "roma3", "linear2"};
@@ -485,7 +463,12 @@ cp_status cp_ib_set_positions(cp_ib *ib, long nb, const double *restrict x,
                               const double *restrict z)
 {
     if (nb < 0 || nb > ib->cap) return CP_ERR_PARAM;
-    ib->ops.stencil(ib, nb, x, y, z, 1);
+    /* each thread its share of the beads (each bead's stencil depends on
+     * that bead only), then one thread bins them */
+    size_t b0, b1;
+    cp_team_rows((size_t)nb, &b0, &b1);
+    ib->ops.stencil_span(ib, (long)b0, (long)b1, x, y, z);
+    cp_team_barrier();
 #pragma omp single
     bin_beads(ib, nb);
     return ib->status;
@@ -536,7 +519,7 @@ void cp_ib_interp_vec(const cp_ib *ib, const cp_real *restrict fx,
                       double *restrict ox, double *restrict oy,
                       double *restrict oz)
 {
-    ib->ops.interp3(ib, fx, fy, fz, ox, oy, oz, 1);
+    ib->ops.interp3(ib, fx, fy, fz, ox, oy, oz);
 }
 
 void cp_ib_spread_scalar(const cp_ib *ib, const double *restrict val,
