@@ -25,19 +25,8 @@ static double wtime(void)
 #endif
 }
 
-/* Add the time since *t0 to phase k (thread 0 only) and restart the clock. */
-static void tick(cp_coupled *s, int k, double *t0)
-{
-    if (!s->timing) return;
-#ifdef _OPENMP
-    if (omp_get_thread_num() != 0) return;
-#endif
-    double t = wtime();
-    s->t_phase[k] += t - *t0;
-    *t0 = t;
-}
-
-/* The same, for a phase that ended at time t (taken by another thread). */
+/* Add t - *t0 to phase k (thread 0 only) and restart the clock at t: a phase
+ * that ended at time t (which another thread may have taken). */
 static void tick_at(cp_coupled *s, int k, double t, double *t0)
 {
     if (!s->timing) return;
@@ -47,6 +36,12 @@ static void tick_at(cp_coupled *s, int k, double t, double *t0)
     if (t < *t0) t = *t0; /* the other thread's clock ran ahead of ours */
     s->t_phase[k] += t - *t0;
     *t0 = t;
+}
+
+/* The same for a phase that ends now. */
+static void tick(cp_coupled *s, int k, double *t0)
+{
+    if (s->timing) tick_at(s, k, wtime(), t0);
 }
 
 cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
@@ -349,15 +344,30 @@ static void reaction_totals(cp_coupled *s)
     }
 }
 
+/* The end of step n (one thread). */
+static void step_end(cp_coupled *s, long n)
+{
+    s->force_valid = 1;
+    s->step = n + 1;
+    s->lbm->step = n + 1;
+}
+
 /* The end of step 5 and of the step (one thread): tile bins, blow-up
  * report, counters. */
 static void beads_finish(cp_coupled *s, long n)
 {
     cp_status st = cp_ib_bin(s->ib, s->posts->nbeads);
     if (st != CP_OK) bead_blowup(s, st, n);
-    s->force_valid = 1;
-    s->step = n + 1;
-    s->lbm->step = n + 1;
+    step_end(s, n);
+}
+
+/* Step 5 and the step's end by one thread (few beads), with this step's
+ * reaction totals, summed before anyone clears the sources. */
+static void beads_alone(cp_coupled *s, long n, int do_enz)
+{
+    if (do_enz) reaction_totals(s);
+    beads_span(s, 0, s->posts->nbeads);
+    beads_finish(s, n);
 }
 
 /* Step n -> n + 1 (all threads, n from the caller: with few beads the step
@@ -372,8 +382,9 @@ static void step_n(cp_coupled *s, const long n)
     /* Few beads (the paper's scenes: 10-125): the IB, posts and enzyme work
      * is a few microseconds, less than the dozen team barriers its parallel
      * form costs, so one thread does each whole phase inside one "single"
-     * (one barrier per phase). Same operations, same order: bitwise the
-     * same result as the team path (tests/run: 1 vs 2 threads). */
+     * (one barrier per phase, none after the bead update when it can be
+     * spared). Same operations, same order: bitwise the same result as the
+     * team path (tests/step/test_step_threads). */
     const int alone = s->alone;
     double t0 = s->timing ? wtime() : 0;
 
@@ -443,21 +454,13 @@ static void step_n(cp_coupled *s, const long n)
              * positions. (A next step without that pass would start with
              * the sweep, which rewrites the velocities read here: then the
              * barrier stays.) */
+            /* (the next step clears the sources only after the first
+             * barrier of its force pass, which waits for this thread) */
 #pragma omp single nowait
-            {
-                /* the next step clears the sources only after the first
-                 * barrier of its force pass, which waits for this thread */
-                if (do_enz) reaction_totals(s);
-                beads_span(s, 0, s->posts->nbeads);
-                beads_finish(s, n);
-            }
+            beads_alone(s, n, do_enz);
         } else if (alone) {
 #pragma omp single
-            {
-                if (do_enz) reaction_totals(s);
-                beads_span(s, 0, s->posts->nbeads);
-                beads_finish(s, n);
-            }
+            beads_alone(s, n, do_enz);
         } else {
             size_t b0, b1;
             cp_team_rows((size_t)s->posts->nbeads, &b0, &b1);
@@ -470,11 +473,7 @@ static void step_n(cp_coupled *s, const long n)
         return;
     }
 #pragma omp single
-    {
-        s->force_valid = 1;
-        s->step = n + 1;
-        l->step = n + 1;
-    }
+    step_end(s, n);
 }
 
 void cp_coupled_step(cp_coupled *s)
