@@ -294,6 +294,32 @@ sweep_even_range(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm,
     }
 }
 
+/* dst[k] = src[k] for k in [k0, k1): the odd step's 38 row copies. A plain
+ * loop with a start of 0 or 1 and a short, runtime length (40 cells in the
+ * paper's box) vectorises with a peel and a remainder per copy, and those
+ * dominate a 40-cell row; here whole 64-byte vectors go from k0 on, and
+ * the last one is placed to end at k1, overlapping the one before it (it
+ * stores the same values again). Reads and writes stay inside [k0, k1).
+ * Spans shorter than one vector take the scalar loop. */
+typedef cp_real cp_copy_vec __attribute__((vector_size(64)));
+#define CP_COPY_LANES ((int)(sizeof(cp_copy_vec) / sizeof(cp_real)))
+static inline __attribute__((always_inline)) void
+copy_span(cp_real *restrict dst, const cp_real *restrict src, int k0, int k1)
+{
+    if (k1 - k0 < CP_COPY_LANES) {
+        for (int k = k0; k < k1; k++) dst[k] = src[k];
+        return;
+    }
+    cp_copy_vec v;
+    int k = k0;
+    for (; k + CP_COPY_LANES < k1; k += CP_COPY_LANES) {
+        memcpy(&v, src + k, sizeof v);
+        memcpy(dst + k, &v, sizeof v);
+    }
+    memcpy(&v, src + k1 - CP_COPY_LANES, sizeof v);
+    memcpy(dst + k1 - CP_COPY_LANES, &v, sizeof v);
+}
+
 /* Odd step over rows [r0, r1). Each row (y, z) resolves its y/z neighbours
  * (periodic wrap or wall) once, giving for each direction a fixed offset
  * from x where the row reads (rd) and writes (wr). That offset is right for
@@ -355,7 +381,7 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                 const int k1 = (cx < 0 && a + n == nx) ? n - 1 : n;
                 const cp_real *restrict src = fb + rd[i] + a;
                 cp_real *restrict dst = buf + i * CP_LBM_CHUNK;
-                for (int k = k0; k < k1; k++) dst[k] = src[k];
+                copy_span(dst, src, k0, k1);
                 if (k0 == 1) dst[0] = fb[rde[i]];
                 if (k1 == n - 1 && n > 0) dst[n - 1] = fb[rde[i]];
             }
@@ -367,7 +393,7 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                 const int k1 = (cx > 0 && a + n == nx) ? n - 1 : n;
                 const cp_real *restrict src = buf + i * CP_LBM_CHUNK;
                 cp_real *restrict dst = fb + wr[i] + a;
-                for (int k = k0; k < k1; k++) dst[k] = src[k];
+                copy_span(dst, src, k0, k1);
                 if (k0 == 1) fb[wre[i]] = src[0];
                 if (k1 == n - 1 && n > 0) fb[wre[i]] = src[n - 1];
             }
