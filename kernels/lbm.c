@@ -320,58 +320,76 @@ copy_span(cp_real *restrict dst, const cp_real *restrict src, int k0, int k1)
     memcpy(dst + k1 - CP_COPY_LANES, &v, sizeof v);
 }
 
-/* Odd step over rows [r0, r1). Each row (y, z) resolves its y/z neighbours
- * (periodic wrap or wall) once, giving for each direction a fixed offset
- * from x where the row reads (rd) and writes (wr). That offset is right for
- * every x except at the row end that a direction with cx != 0 crosses; that
- * one cell per direction takes the general addressing. */
+/* Where a row (y, z) of the odd step reads (rd) and writes (wr) each
+ * direction, as offsets from x into fbuf, with its y/z neighbours resolved
+ * (periodic wrap or wall). That offset is right for every x except at the
+ * row end that a direction with cx != 0 crosses; rde/wre address that one
+ * edge cell: the x wrap on a periodic axis, else half-way bounce-back at the
+ * x wall (the rule of odd_read_index, and its mirror for writes: f[i][x +
+ * c_i], or f[opp i][x] behind a wall). */
+typedef struct {
+    ptrdiff_t rd[CP_Q], wr[CP_Q];
+    size_t rde[CP_Q], wre[CP_Q];
+} odd_row;
+
+static inline void odd_row_offsets(const cp_lbm *l, size_t r, odd_row *o)
+{
+    const size_t S = l->stride;
+    const int nx = l->nx, ny = l->ny, nz = l->nz;
+    const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
+    const size_t row = r * (size_t)nx;
+    const int px = l->periodic[0];
+    for (int i = 0; i < CP_Q; i++) {
+        const int cx = cp_d3q19_cx[i], op = cp_d3q19_opp[i];
+        int sy = wrap(y - cp_d3q19_cy[i], ny, l->periodic[1]);
+        int sz = wrap(z - cp_d3q19_cz[i], nz, l->periodic[2]);
+        const int xr = cx > 0 ? 0 : nx - 1; /* reading edge cell */
+        if (sy < 0 || sz < 0) {
+            o->rd[i] = (ptrdiff_t)((size_t)i * S + row);
+            o->rde[i] = (size_t)i * S + row + (size_t)xr;
+        } else {
+            const size_t src = (size_t)nx * ((size_t)sy + (size_t)ny * sz);
+            o->rd[i] = (ptrdiff_t)((size_t)op * S + src) - cx;
+            o->rde[i] = px ? (size_t)op * S + src + (size_t)(cx > 0 ? nx - 1 : 0)
+                           : (size_t)i * S + row + (size_t)xr;
+        }
+        int dy = wrap(y + cp_d3q19_cy[i], ny, l->periodic[1]);
+        int dz = wrap(z + cp_d3q19_cz[i], nz, l->periodic[2]);
+        const int xw = cx < 0 ? 0 : nx - 1; /* writing edge cell */
+        if (dy < 0 || dz < 0) {
+            o->wr[i] = (ptrdiff_t)((size_t)op * S + row);
+            o->wre[i] = (size_t)op * S + row + (size_t)xw;
+        } else {
+            const size_t dst = (size_t)nx * ((size_t)dy + (size_t)ny * dz);
+            o->wr[i] = (ptrdiff_t)((size_t)i * S + dst) + cx;
+            o->wre[i] = px ? (size_t)i * S + dst + (size_t)(cx < 0 ? nx - 1 : 0)
+                           : (size_t)op * S + row + (size_t)xw;
+        }
+    }
+}
+
+/* Odd step over rows [r0, r1), chunk by chunk (CP_LBM_CHUNK cells of a
+ * row): gather the 19 incoming populations into the row buffer, collide,
+ * scatter them to where they go. The gather's loads all come at once, so
+ * the collision would wait for them; instead, while a chunk collides, the
+ * lines of the next chunk's gather (the rest of the row, or the next row)
+ * are prefetched, and its gather then finds them in L1. */
 static inline __attribute__((always_inline)) void
 sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                const int co)
 {
     cp_real *const fb = l->fbuf;
-    const size_t S = l->stride;
-    const int nx = l->nx, ny = l->ny, nz = l->nz;
+    const int nx = l->nx;
+    const int line = CP_ALIGN / (int)sizeof(cp_real);
     cp_real buf[CP_Q * CP_LBM_CHUNK] __attribute__((aligned(CP_ALIGN)));
+    odd_row rows[2];
+    if (r0 < r1) odd_row_offsets(l, r0, &rows[0]);
 
     for (size_t r = r0; r < r1; r++) {
-        const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
+        const odd_row *cur = &rows[(r - r0) & 1];
+        odd_row *nxt = &rows[((r - r0) & 1) ^ 1];
+        if (r + 1 < r1) odd_row_offsets(l, r + 1, nxt);
         const size_t row = r * (size_t)nx;
-        /* rd/wr: offsets from x; rde/wre: the one edge cell of direction i
-         * whose x - cx (read) or x + cx (write) leaves the row: the x wrap
-         * on a periodic axis, else half-way bounce-back at the x wall (the
-         * rule of odd_read_index, and its mirror for writes: f[i][x + c_i],
-         * or f[opp i][x] behind a wall; resolved once per row) */
-        ptrdiff_t rd[CP_Q], wr[CP_Q];
-        size_t rde[CP_Q], wre[CP_Q];
-        const int px = l->periodic[0];
-        for (int i = 0; i < CP_Q; i++) {
-            const int cx = cp_d3q19_cx[i], o = cp_d3q19_opp[i];
-            int sy = wrap(y - cp_d3q19_cy[i], ny, l->periodic[1]);
-            int sz = wrap(z - cp_d3q19_cz[i], nz, l->periodic[2]);
-            const int xr = cx > 0 ? 0 : nx - 1; /* reading edge cell */
-            if (sy < 0 || sz < 0) {
-                rd[i] = (ptrdiff_t)((size_t)i * S + row);
-                rde[i] = (size_t)i * S + row + (size_t)xr;
-            } else {
-                const size_t src = (size_t)nx * ((size_t)sy + (size_t)ny * sz);
-                rd[i] = (ptrdiff_t)((size_t)o * S + src) - cx;
-                rde[i] = px ? (size_t)o * S + src + (size_t)(cx > 0 ? nx - 1 : 0)
-                            : (size_t)i * S + row + (size_t)xr;
-            }
-            int dy = wrap(y + cp_d3q19_cy[i], ny, l->periodic[1]);
-            int dz = wrap(z + cp_d3q19_cz[i], nz, l->periodic[2]);
-            const int xw = cx < 0 ? 0 : nx - 1; /* writing edge cell */
-            if (dy < 0 || dz < 0) {
-                wr[i] = (ptrdiff_t)((size_t)o * S + row);
-                wre[i] = (size_t)o * S + row + (size_t)xw;
-            } else {
-                const size_t dst = (size_t)nx * ((size_t)dy + (size_t)ny * dz);
-                wr[i] = (ptrdiff_t)((size_t)i * S + dst) + cx;
-                wre[i] = px ? (size_t)i * S + dst + (size_t)(cx < 0 ? nx - 1 : 0)
-                            : (size_t)o * S + row + (size_t)xw;
-            }
-        }
         for (int a = 0; a < nx; a += CP_LBM_CHUNK) {
             const int n = nx - a < CP_LBM_CHUNK ? nx - a : CP_LBM_CHUNK;
             for (int i = 0; i < CP_Q; i++) {
@@ -379,11 +397,28 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                 /* cells whose x - cx leaves the row take the general path */
                 const int k0 = (cx > 0 && a == 0) ? 1 : 0;
                 const int k1 = (cx < 0 && a + n == nx) ? n - 1 : n;
-                const cp_real *restrict src = fb + rd[i] + a;
+                const cp_real *restrict src = fb + cur->rd[i] + a;
                 cp_real *restrict dst = buf + i * CP_LBM_CHUNK;
                 copy_span(dst, src, k0, k1);
-                if (k0 == 1) dst[0] = fb[rde[i]];
-                if (k1 == n - 1 && n > 0) dst[n - 1] = fb[rde[i]];
+                if (k0 == 1) dst[0] = fb[cur->rde[i]];
+                if (k1 == n - 1 && n > 0) dst[n - 1] = fb[cur->rde[i]];
+            }
+            /* the next chunk: later in this row, or the next row's first */
+            const ptrdiff_t *prd = NULL;
+            int pa = 0, pn = 0;
+            if (a + CP_LBM_CHUNK < nx) {
+                prd = cur->rd;
+                pa = a + CP_LBM_CHUNK;
+            } else if (r + 1 < r1) {
+                prd = nxt->rd;
+            }
+            if (prd) {
+                pn = nx - pa < CP_LBM_CHUNK ? nx - pa : CP_LBM_CHUNK;
+                for (int i = 0; i < CP_Q; i++) {
+                    const cp_real *p = fb + prd[i] + pa;
+                    for (int k = 0; k < pn; k += line) __builtin_prefetch(p + k, 0, 3);
+                    __builtin_prefetch(p + pn - 1, 0, 3);
+                }
             }
             if (co) collide_chunk(l, buf, row + (size_t)a, n, ff, sm);
             for (int i = 0; i < CP_Q; i++) {
@@ -392,10 +427,10 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                 const int k0 = (cx < 0 && a == 0) ? 1 : 0;
                 const int k1 = (cx > 0 && a + n == nx) ? n - 1 : n;
                 const cp_real *restrict src = buf + i * CP_LBM_CHUNK;
-                cp_real *restrict dst = fb + wr[i] + a;
+                cp_real *restrict dst = fb + cur->wr[i] + a;
                 copy_span(dst, src, k0, k1);
-                if (k0 == 1) fb[wre[i]] = src[0];
-                if (k1 == n - 1 && n > 0) fb[wre[i]] = src[n - 1];
+                if (k0 == 1) fb[cur->wre[i]] = src[0];
+                if (k1 == n - 1 && n > 0) fb[cur->wre[i]] = src[n - 1];
             }
         }
     }
