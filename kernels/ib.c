@@ -55,7 +55,8 @@ struct cp_ib {
     int32_t *idx;      /* cap * SPB cell indices per axis                     */
     double *w;         /* cap * SPB weights                                   */
     cp_status status;  /* of the last set_positions (shared by the team)     */
-    long serial_below; /* spread by one thread below this many beads         */
+    long serial_below; /* below this many beads the team spreads by slabs    */
+    int slab_axis;     /* 1 (y) or 2 (z, when nz > ny): the slabs' normal    */
     cp_ib_ops ops;
 };
 
@@ -149,10 +150,13 @@ interp_range(const cp_ib *ib, const cp_real *const *f, double *const *o,
     }
 }
 
-/* spread the beads of one tile, in increasing bead index */
+/* spread the beads of one tile, in increasing bead index. slab = 1: only
+ * the additions into cells whose index along axis ax lies in [lo, hi) (the
+ * few-beads team spread below); slab = 0 adds everything. */
 static inline __attribute__((always_inline)) void
 spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f,
-            const int ncomp, const int S)
+            const int ncomp, const int S, const int slab, const int ax,
+            const int lo, const int hi)
 {
     const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
     for (int q = ib->tile_start[tile]; q < ib->tile_start[tile + 1]; q++) {
@@ -167,8 +171,10 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
         }
         if (!any) continue; /* adds nothing (e.g. the rate of an uncoated bead) */
         for (int k = 0; k < S; k++) {
+            if (slab && ax == 2 && (id[2 * W4 + k] < lo || id[2 * W4 + k] >= hi)) continue;
             const size_t cz = (size_t)id[2 * W4 + k] * nxy;
             for (int j = 0; j < S; j++) {
+                if (slab && ax == 1 && (id[W4 + j] < lo || id[W4 + j] >= hi)) continue;
                 const size_t cyz = cz + (size_t)id[W4 + j] * nx;
                 const double wyz = w[2 * W4 + k] * w[W4 + j];
                 for (int m = 0; m < ncomp; m++) {
@@ -195,13 +201,22 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
 {
     if (!team) {
         for (int t = 0; t < ib->ne_start[ib->ncolours]; t++)
-            spread_tile(ib, ib->nonempty[t], v, f, ncomp, S);
+            spread_tile(ib, ib->nonempty[t], v, f, ncomp, S, 0, 0, 0, 0);
         return;
     }
     if (ib->nb < ib->serial_below) {
-#pragma omp single
-        for (int t = 0; t < ib->ne_start[ib->ncolours]; t++)
-            spread_tile(ib, ib->nonempty[t], v, f, ncomp, S);
+        /* few beads: every thread walks all beads in the one-thread order
+         * but adds only into its own slab of planes across slab_axis, so
+         * each cell gets the same additions in the same order as from one
+         * thread, and the team ends with one barrier, not one per colour */
+        size_t s0, s1;
+        cp_team_rows((size_t)ib->n[ib->slab_axis], &s0, &s1);
+        if (s1 > s0) {
+            for (int t = 0; t < ib->ne_start[ib->ncolours]; t++)
+                spread_tile(ib, ib->nonempty[t], v, f, ncomp, S, 1, ib->slab_axis,
+                            (int)s0, (int)s1);
+        }
+        cp_team_barrier();
         return;
     }
     for (int col = 0; col < ib->ncolours; col++) {
@@ -212,7 +227,7 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
          * any tile; the order inside a tile is fixed */
 #pragma omp for schedule(dynamic, 1)
         for (int t = ib->ne_start[col]; t < ib->ne_start[col + 1]; t++)
-            spread_tile(ib, ib->nonempty[t], v, f, ncomp, S);
+            spread_tile(ib, ib->nonempty[t], v, f, ncomp, S, 0, 0, 0, 0);
     }
 }
 
@@ -365,6 +380,7 @@ cp_status cp_ib_create(cp_ib **out, const cp_ib_params *p, cp_msg *msg)
     ib->ops = cp_ib_ops_table[p->kernel];
     ib->cap = p->max_beads;
     ib->serial_below = p->serial_below >= 0 ? p->serial_below : 256;
+    ib->slab_axis = p->nz > p->ny ? 2 : 1;
     int ok = 1;
     for (int a = 0; a < 3; a++) {
         ib->n[a] = n[a];

@@ -63,9 +63,11 @@ typedef struct {
     cp_ib_kernel kernel;
     long max_beads;     /* capacity: set_positions refuses more            */
     int tile;           /* tile edge in cells (0 -> 8; raised to width)     */
-    long serial_below;  /* spread by one thread below this many beads, where
-                           a barrier per colour costs more than the work
-                           (< 0 -> 256; same result bit for bit)           */
+    long serial_below;  /* below this many beads the team spreads by slabs
+                           (each thread adds all beads into its own planes:
+                           one barrier instead of one per colour, which
+                           cost more than the work; < 0 -> 256; same
+                           result bit for bit)                             */
 } cp_ib_params;
 
 void cp_ib_params_default(cp_ib_params *p);

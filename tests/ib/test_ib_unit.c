@@ -281,10 +281,11 @@ static void test_errors(void)
     cp_check(ib == NULL, "destroy nulls the pointer");
 }
 
-/* the one-thread path for few beads gives the tiled result bit for bit */
-static void test_serial_path(void)
+/* the few-beads team path (each thread adds into its own slab of planes,
+ * across y, or across z when nz > ny) gives the tiled result bit for bit */
+static void test_slab_path(const int n[3], const char *what)
 {
-    const int n[3] = {40, 40, 10}, per[3] = {0, 0, 0};
+    const int per[3] = {0, 0, 0};
     const long nb = 200;
     beads b = make_beads(nb, n, per, 2.0, 77);
     size_t nc = (size_t)n[0] * n[1] * n[2];
@@ -310,7 +311,7 @@ static void test_serial_path(void)
     }
     int same = 1;
     for (int a = 0; a < 3; a++) same = same && memcmp(f[0][a], f[1][a], nc * sizeof(cp_real)) == 0;
-    cp_check(same, "200 beads: one-thread spread path bitwise equal to the tiled parallel path");
+    cp_check(same, "200 beads, %s: slab spread of the few-beads path bitwise equal to the tiled parallel path", what);
     for (int v = 0; v < 2; v++)
         for (int a = 0; a < 3; a++) free(f[v][a]);
     free_beads(&b);
@@ -332,6 +333,10 @@ int main(void)
     const int n4[3] = {13, 12, 30}, p4[3] = {1, 1, 0};
     test_bitwise(n4, p4, 3000);
     test_errors();
-    test_serial_path();
+    {
+        const int ny_slabs[3] = {40, 40, 10}, nz_slabs[3] = {12, 10, 30};
+        test_slab_path(ny_slabs, "40x40x10 (y slabs)");
+        test_slab_path(nz_slabs, "12x10x30 (z slabs)");
+    }
     return cp_test_finish();
 }
