@@ -29,21 +29,27 @@
 
 #define CP_DELTA_MAX_WIDTH 4
 
+/* max(0, v) for a square root's argument (round-off can make it -1e-17):
+ * fmax is a libm call here (its NaN rule), this is one compare; both give
+ * +0 for NaN and for v <= 0, and a signed zero cannot change the sums below
+ * (each adds it to a number >= 1). */
+static inline double cp_delta_pos(double v) { return v > 0.0 ? v : 0.0; }
+
 static inline double cp_delta_peskin4(double r)
 {
     r = fabs(r);
-    if (r < 1.0) return 0.125 * (3.0 - 2.0 * r + sqrt(fmax(0.0, 1.0 + 4.0 * r - 4.0 * r * r)));
-    if (r < 2.0) return 0.125 * (5.0 - 2.0 * r - sqrt(fmax(0.0, -7.0 + 12.0 * r - 4.0 * r * r)));
+    if (r < 1.0) return 0.125 * (3.0 - 2.0 * r + sqrt(cp_delta_pos(1.0 + 4.0 * r - 4.0 * r * r)));
+    if (r < 2.0) return 0.125 * (5.0 - 2.0 * r - sqrt(cp_delta_pos(-7.0 + 12.0 * r - 4.0 * r * r)));
     return 0.0;
 }
 
 static inline double cp_delta_roma3(double r)
 {
     r = fabs(r);
-    if (r < 0.5) return (1.0 + sqrt(fmax(0.0, 1.0 - 3.0 * r * r))) / 3.0;
+    if (r < 0.5) return (1.0 + sqrt(cp_delta_pos(1.0 - 3.0 * r * r))) / 3.0;
     if (r < 1.5) {
         const double s = 1.0 - r;
-        return (5.0 - 3.0 * r - sqrt(fmax(0.0, 1.0 - 3.0 * s * s))) / 6.0;
+        return (5.0 - 3.0 * r - sqrt(cp_delta_pos(1.0 - 3.0 * s * s))) / 6.0;
     }
     return 0.0;
 }

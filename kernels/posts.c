@@ -115,6 +115,39 @@ static double stab_dtmax(const stab_rule *r, double lam)
     return d;
 }
 
+/* The cells a bead in cell c searches for steric partners: c and its
+ * neighbours at -1, 0, +1 per axis (dz outermost, then dy, dx), wrapped on
+ * a periodic axis, left out past a wall; an axis of one cell contributes
+ * only offset 0. Computed once, so the per-bead search is a table walk. */
+static void cell_neighbours(cp_posts *ps, const int periodic[3])
+{
+    const int *nc = ps->ncell;
+    for (int cz = 0; cz < nc[2]; cz++)
+        for (int cy = 0; cy < nc[1]; cy++)
+            for (int cx = 0; cx < nc[0]; cx++) {
+                const int c = cx + nc[0] * (cy + nc[1] * cz), cc[3] = {cx, cy, cz};
+                int lo[3], hi[3], k = 0;
+                for (int a = 0; a < 3; a++) {
+                    lo[a] = nc[a] == 1 ? 0 : -1;
+                    hi[a] = nc[a] == 1 ? 0 : 1;
+                }
+                for (int dz = lo[2]; dz <= hi[2]; dz++)
+                    for (int dy = lo[1]; dy <= hi[1]; dy++)
+                        for (int dx = lo[0]; dx <= hi[0]; dx++) {
+                            int nb3[3] = {cc[0] + dx, cc[1] + dy, cc[2] + dz}, skip = 0;
+                            for (int a = 0; a < 3; a++) {
+                                if (nb3[a] >= 0 && nb3[a] < nc[a]) continue;
+                                if (!periodic[a]) { skip = 1; break; }
+                                nb3[a] = (nb3[a] + nc[a]) % nc[a];
+                            }
+                            if (!skip)
+                                ps->cell_nbr[27 * (size_t)c + k++] =
+                                    nb3[0] + nc[0] * (nb3[1] + nc[1] * nb3[2]);
+                        }
+                ps->cell_nnbr[c] = k;
+            }
+}
+
 /* The message of a failed dt check: names the spring, its constant, the
  * criterion and the largest dt that passes. */
 static cp_status unstable(cp_msg *msg, const stab_rule *r, const char *spring, int post,
@@ -309,6 +342,8 @@ void cp_posts_destroy(cp_posts **psp)
     cp_free(ps->cell_start);
     cp_free(ps->cell_beads);
     cp_free(ps->bead_cell);
+    cp_free(ps->cell_nbr);
+    cp_free(ps->cell_nnbr);
     cp_free(ps);
     *psp = NULL;
 }
@@ -358,11 +393,15 @@ cp_status cp_posts_create(cp_posts **out, const cp_posts_params *p, int nposts,
     ps->cell_start = cp_alloc((ncells + 1) * sizeof(int));
     ps->cell_beads = cp_alloc(nbs * sizeof(long));
     ps->bead_cell = cp_alloc(nbs * sizeof(int));
-    ok = ok && ps->post_of && ps->cell_start && ps->cell_beads && ps->bead_cell;
+    ps->cell_nbr = cp_alloc(ncells * 27 * sizeof(int));
+    ps->cell_nnbr = cp_alloc(ncells * sizeof(int));
+    ok = ok && ps->post_of && ps->cell_start && ps->cell_beads && ps->bead_cell &&
+         ps->cell_nbr && ps->cell_nnbr;
     if (!ok) {
         cp_posts_destroy(&ps);
         return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate %ld beads", nb);
     }
+    cell_neighbours(ps, p->periodic);
     long b = 0;
     for (int q = 0; q < nposts; q++) {
         ps->spec[q] = specs[q];
@@ -478,43 +517,28 @@ static void bead_steric(cp_posts *ps, long b)
     const double rb[3] = {ps->x[b], ps->y[b], ps->z[b]};
     double F[3] = {0.0, 0.0, 0.0};
     const int c = ps->bead_cell[b];
-    const int cc[3] = {c % ps->ncell[0], (c / ps->ncell[0]) % ps->ncell[1],
-                       c / (ps->ncell[0] * ps->ncell[1])};
-    int lo[3], hi[3];
-    for (int a = 0; a < 3; a++) {
-        lo[a] = ps->ncell[a] == 1 ? 0 : -1;
-        hi[a] = ps->ncell[a] == 1 ? 0 : 1;
-    }
-    for (int dz = lo[2]; dz <= hi[2]; dz++)
-        for (int dy = lo[1]; dy <= hi[1]; dy++)
-            for (int dx = lo[0]; dx <= hi[0]; dx++) {
-                int nb3[3] = {cc[0] + dx, cc[1] + dy, cc[2] + dz}, skip = 0;
-                for (int a = 0; a < 3; a++) {
-                    if (nb3[a] >= 0 && nb3[a] < ps->ncell[a]) continue;
-                    if (!p->periodic[a]) { skip = 1; break; }
-                    nb3[a] = (nb3[a] + ps->ncell[a]) % ps->ncell[a];
-                }
-                if (skip) continue;
-                const int cn = nb3[0] + ps->ncell[0] * (nb3[1] + ps->ncell[1] * nb3[2]);
-                for (int k = ps->cell_start[cn]; k < ps->cell_start[cn + 1]; k++) {
-                    const long j = ps->cell_beads[k];
-                    if (j == b) continue;
-                    const int qj = ps->post_of[j];
-                    if (qj == q) {
-                        const long dj = (j - ps->first[q]) - ib;
-                        if (dj == 1 || dj == -1) continue; /* bonded neighbours */
-                    }
-                    double d[3] = {rb[0] - ps->x[j], rb[1] - ps->y[j], rb[2] - ps->z[j]};
-                    for (int a = 0; a < 3; a++)
-                        if (p->periodic[a]) d[a] -= n[a] * nearbyint(d[a] / n[a]);
-                    const double r0 = ab + ps->spec[qj].a;
-                    const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    if (r2 >= r0 * r0 || r2 < 1e-24) continue;
-                    const double r = sqrt(r2);
-                    const double fm = morse_force(r, r0, p->morse_eps, p->morse_alpha) / r;
-                    F[0] += fm * d[0]; F[1] += fm * d[1]; F[2] += fm * d[2];
-                }
+    const int *nbr = ps->cell_nbr + 27 * (size_t)c;
+    for (int t = 0; t < ps->cell_nnbr[c]; t++) {
+        const int cn = nbr[t];
+        for (int k = ps->cell_start[cn]; k < ps->cell_start[cn + 1]; k++) {
+            const long j = ps->cell_beads[k];
+            if (j == b) continue;
+            const int qj = ps->post_of[j];
+            if (qj == q) {
+                const long dj = (j - ps->first[q]) - ib;
+                if (dj == 1 || dj == -1) continue; /* bonded neighbours */
             }
+            double d[3] = {rb[0] - ps->x[j], rb[1] - ps->y[j], rb[2] - ps->z[j]};
+            for (int a = 0; a < 3; a++)
+                if (p->periodic[a]) d[a] -= n[a] * nearbyint(d[a] / n[a]);
+            const double r0 = ab + ps->spec[qj].a;
+            const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            if (r2 >= r0 * r0 || r2 < 1e-24) continue;
+            const double r = sqrt(r2);
+            const double fm = morse_force(r, r0, p->morse_eps, p->morse_alpha) / r;
+            F[0] += fm * d[0]; F[1] += fm * d[1]; F[2] += fm * d[2];
+        }
+    }
     /* walls: r0 = a from each wall face; bead 0 is exempt from the floor */
     for (int a = 0; a < 3; a++) {
         if (p->periodic[a]) continue;

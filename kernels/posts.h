@@ -117,6 +117,9 @@ typedef struct cp_posts {
     int *cell_start;        /* ncells + 1                                  */
     long *cell_beads;       /* nbeads, sorted by cell, stable              */
     int *bead_cell;         /* nbeads                                      */
+    int *cell_nbr;          /* ncells x 27: the cells a bead of cell c
+                               searches, in search order (fixed at create) */
+    int *cell_nnbr;         /* ncells: how many of those 27 are used       */
     double rcut;            /* 2 a_max                                     */
     cp_posts_stability stab;
 } cp_posts;
