@@ -368,6 +368,29 @@ static inline void odd_row_offsets(const cp_lbm *l, size_t r, odd_row *o)
     }
 }
 
+/* The offsets of row r: from the template of an interior row t (its y, z
+ * neighbours all inside the box; tmpl_ok) by adding (r - t) nx to every
+ * address when r is interior too: interior rows differ only by that shift,
+ * and the add replaces 76 wrap tests per row. Other rows take the full
+ * rule. */
+static inline void odd_row_at(const cp_lbm *l, size_t r, odd_row *o,
+                              const odd_row *tmpl, size_t t, int tmpl_ok)
+{
+    const int ny = l->ny, nz = l->nz;
+    const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
+    if (!tmpl_ok || y < 1 || y > ny - 2 || z < 1 || z > nz - 2) {
+        odd_row_offsets(l, r, o);
+        return;
+    }
+    const ptrdiff_t d = ((ptrdiff_t)r - (ptrdiff_t)t) * l->nx;
+    for (int i = 0; i < CP_Q; i++) {
+        o->rd[i] = tmpl->rd[i] + d;
+        o->wr[i] = tmpl->wr[i] + d;
+        o->rde[i] = (size_t)((ptrdiff_t)tmpl->rde[i] + d);
+        o->wre[i] = (size_t)((ptrdiff_t)tmpl->wre[i] + d);
+    }
+}
+
 /* Odd step over rows [r0, r1), chunk by chunk (CP_LBM_CHUNK cells of a
  * row): gather the 19 incoming populations into the row buffer, collide,
  * scatter them to where they go. The gather's loads all come at once, so
@@ -382,13 +405,16 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
     const int nx = l->nx;
     const int line = CP_ALIGN / (int)sizeof(cp_real);
     cp_real buf[CP_Q * CP_LBM_CHUNK] __attribute__((aligned(CP_ALIGN)));
-    odd_row rows[2];
-    if (r0 < r1) odd_row_offsets(l, r0, &rows[0]);
+    odd_row rows[2], tmpl;
+    const int tmpl_ok = l->ny >= 3 && l->nz >= 3;
+    const size_t t = 1 + (size_t)l->ny; /* y = 1, z = 1 */
+    if (tmpl_ok) odd_row_offsets(l, t, &tmpl);
+    if (r0 < r1) odd_row_at(l, r0, &rows[0], &tmpl, t, tmpl_ok);
 
     for (size_t r = r0; r < r1; r++) {
         const odd_row *cur = &rows[(r - r0) & 1];
         odd_row *nxt = &rows[((r - r0) & 1) ^ 1];
-        if (r + 1 < r1) odd_row_offsets(l, r + 1, nxt);
+        if (r + 1 < r1) odd_row_at(l, r + 1, nxt, &tmpl, t, tmpl_ok);
         const size_t row = r * (size_t)nx;
         for (int a = 0; a < nx; a += CP_LBM_CHUNK) {
             const int n = nx - a < CP_LBM_CHUNK ? nx - a : CP_LBM_CHUNK;

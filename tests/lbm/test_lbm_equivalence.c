@@ -105,6 +105,10 @@ int main(void)
     equivalence("walls x, periodic y z, BGK, field", 6, 5, 7, mixed2, CP_COLLIDE_BGK, 0.6, 1);
     equivalence("thin: 2 x 1 x 3, walls in x and z", 2, 1, 3, (const int[3]){0, 1, 0}, CP_COLLIDE_TRT, 0.8, 1);
     equivalence("one cell in x, periodic", 1, 4, 5, mixed, CP_COLLIDE_BGK, 0.8, 1);
+    /* rows of at least one 64-byte vector in float too (16 lanes), and rows
+     * of more than one odd-step chunk (64 cells: a row of 70 is 64 + 6) */
+    equivalence("20 x 6 x 5, walls, BGK, field (vector row copies)", 20, 6, 5, walls, CP_COLLIDE_BGK, 0.9, 1);
+    equivalence("70 x 4 x 5, periodic x, TRT, field (two chunks per row)", 70, 4, 5, mixed, CP_COLLIDE_TRT, 1.1, 1);
     threads_bitwise("paper box 40x40x10, walls, field", 40, 40, 10, walls, CP_COLLIDE_BGK, 1);
     threads_bitwise("17x13x11 periodic x, TRT", 17, 13, 11, mixed, CP_COLLIDE_TRT, 0);
     return cp_test_finish();
