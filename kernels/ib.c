@@ -191,10 +191,10 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
 }
 
 /* spread ncomp bead values, tile by tile, colour by colour. Below
- * serial_below beads one thread does it all (one barrier instead of one
- * per colour): the additions into every cell come in the same order
- * (colours in order, then beads in index order), so the result is the same
- * bit for bit. */
+ * serial_below beads the team spreads by slabs instead (one barrier instead
+ * of one per colour), and a lone caller (team = 0) does it all: either way
+ * the additions into every cell come in the same order (colours in order,
+ * then beads in index order), so the result is the same bit for bit. */
 static inline __attribute__((always_inline)) void
 spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
              const int ncomp, const int S, const int team)
