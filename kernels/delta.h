@@ -85,9 +85,23 @@ static inline int cp_delta_stencil(double (*phi)(double), int S, double X,
     const int i0 = cp_delta_first_cell(X, S);
     int kept = 0, dropped = 0;
     double sum = 0.0;
+    /* peskin4: the four distances are 1 + t, t, 1 - t, 2 - t (t in [0, 1))
+     * and all four branches share the root q = sqrt(1 + 4t - 4t^2): one
+     * square root instead of four, and the weights sum to 1 exactly up to
+     * the rounding of the four sums (the q terms cancel) */
+    double w4[CP_DELTA_MAX_WIDTH] = {0.0, 0.0, 0.0, 0.0};
+    const int shared = phi == cp_delta_peskin4 && S == 4;
+    if (shared) {
+        const double t = X - (double)i0 - 1.5;
+        const double q = sqrt(cp_delta_pos(1.0 + 4.0 * t - 4.0 * t * t));
+        w4[0] = 0.125 * (3.0 - 2.0 * t - q);
+        w4[1] = 0.125 * (3.0 - 2.0 * t + q);
+        w4[2] = 0.125 * (1.0 + 2.0 * t + q);
+        w4[3] = 0.125 * (1.0 + 2.0 * t - q);
+    }
     for (int k = 0; k < S; k++) {
         int i = i0 + k;
-        double wk = phi(i + 0.5 - X);
+        double wk = shared ? w4[k] : phi(i + 0.5 - X);
         if (periodic) {
             i %= n;
             if (i < 0) i += n;

@@ -86,6 +86,21 @@ static void test_moments(void)
         e2 = fmax(e2, fabs(q - 0.375));
     }
     cp_check(e2 <= 1e-14, "peskin4: max |sum phi^2 - 3/8| = %.2e (tol 1e-14)", e2);
+    /* the peskin4 stencil's shared-root weights (fast path) against the
+     * kernel evaluated point by point (exact path); tolerance: a few
+     * roundings of numbers below 1 (each path rounds its sqrt argument and
+     * its sums differently), 1e-15 */
+    double ep = 0;
+    for (int r = 0; r < 100000; r++) {
+        double X = 3 + 14 * urand(&s);
+        if (r < 4) X = 5.5 + 0.5 * r; /* t = 0 and cells on the support edge */
+        int id[4];
+        double w[4];
+        cp_delta_stencil(cp_delta_peskin4, 4, X, 20, 0, id, w);
+        for (int i = 0; i < 4; i++)
+            ep = fmax(ep, fabs(w[i] - cp_delta_peskin4(id[i] + 0.5 - X)));
+    }
+    cp_check(ep <= 1e-15, "peskin4: shared-root stencil weights vs phi(r) point by point: max |diff| = %.2e over 1e5 positions (tol 1e-15)", ep);
 }
 
 typedef struct {
