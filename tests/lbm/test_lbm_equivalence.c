@@ -109,6 +109,12 @@ int main(void)
      * of more than one odd-step chunk (64 cells: a row of 70 is 64 + 6) */
     equivalence("20 x 6 x 5, walls, BGK, field (vector row copies)", 20, 6, 5, walls, CP_COLLIDE_BGK, 0.9, 1);
     equivalence("70 x 4 x 5, periodic x, TRT, field (two chunks per row)", 70, 4, 5, mixed, CP_COLLIDE_TRT, 1.1, 1);
+    /* rows of three or more 64-byte lines: the odd step's interior rows take
+     * the direct loop between their first and last line (48 cells: 6 lines
+     * in double, 3 in float) */
+    equivalence("48 x 5 x 4, walls, BGK, field (direct odd loop)", 48, 5, 4, walls, CP_COLLIDE_BGK, 0.8, 1);
+    equivalence("48 x 4 x 6, periodic x, TRT, body force (direct odd loop)", 48, 4, 6, mixed, CP_COLLIDE_TRT, 1.2, 0);
+    equivalence("32 x 5 x 5, periodic, BGK, field (direct odd loop in double)", 32, 5, 5, per, CP_COLLIDE_BGK, 0.9, 1);
     threads_bitwise("paper box 40x40x10, walls, field", 40, 40, 10, walls, CP_COLLIDE_BGK, 1);
     threads_bitwise("17x13x11 periodic x, TRT", 17, 13, 11, mixed, CP_COLLIDE_TRT, 0);
     return cp_test_finish();
