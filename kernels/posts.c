@@ -122,15 +122,16 @@ static double stab_dtmax(const stab_rule *r, double lam)
 static void cell_neighbours(cp_posts *ps, const int periodic[3])
 {
     const int *nc = ps->ncell;
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+        lo[a] = nc[a] == 1 ? 0 : -1;
+        hi[a] = nc[a] == 1 ? 0 : 1;
+    }
     for (int cz = 0; cz < nc[2]; cz++)
         for (int cy = 0; cy < nc[1]; cy++)
             for (int cx = 0; cx < nc[0]; cx++) {
                 const int c = cx + nc[0] * (cy + nc[1] * cz), cc[3] = {cx, cy, cz};
-                int lo[3], hi[3], k = 0;
-                for (int a = 0; a < 3; a++) {
-                    lo[a] = nc[a] == 1 ? 0 : -1;
-                    hi[a] = nc[a] == 1 ? 0 : 1;
-                }
+                int k = 0;
                 for (int dz = lo[2]; dz <= hi[2]; dz++)
                     for (int dy = lo[1]; dy <= hi[1]; dy++)
                         for (int dx = lo[0]; dx <= hi[0]; dx++) {
