@@ -9,6 +9,12 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#define CP_ODD_DIRECT 1 /* the direct odd step needs masked vector loads */
+#else
+#define CP_ODD_DIRECT 0
+#endif
 
 void cp_lbm_params_default(cp_lbm_params *p)
 {
@@ -100,6 +106,7 @@ cp_status cp_lbm_create(cp_lbm **out, const cp_lbm_params *p, cp_msg *msg)
     l->omega_minus = p->collision == CP_COLLIDE_TRT
                          ? 1.0 / (0.5 + magic / (p->tau - 0.5))
                          : l->omega_plus;
+    l->odd_direct = CP_ODD_DIRECT;
 
     size_t fbytes = (size_t)CP_Q * l->stride * sizeof(cp_real);
     l->fbuf = cp_alloc(fbytes);
@@ -464,7 +471,159 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
 
 
 
+#if CP_ODD_DIRECT
+/* The odd step without the row buffer: whole vectors of CP_RV_LANES cells
+ * of a row load their 19 populations straight from where odd_row says
+ * (unaligned loads), collide as vectors (cp_collide_vec: the same text as
+ * cp_collide_cell) and store straight back. What the buffer did at the row
+ * ends, lane masks do here: in the first and last vector of a row, a
+ * direction whose neighbour is outside the row takes that one lane from
+ * rde (load) or gives it to wre (store), and a row shorter than a whole
+ * number of vectors masks the lanes past its end; masked lanes are not
+ * touched in memory. Every population slot is read and written by exactly
+ * one cell in a sweep (lbm.h), so the order of cells is free and no lane
+ * ever reads a slot another cell writes.
+ *
+ * Why not the buffer: its 38 copies per cell cost more than the collision
+ * (odd step without collision: 4.9 ns per cell against the even step's
+ * 1.9, paper box, 1 thread, perf/RESULTS.md), and a direct loop written
+ * for the auto-vectoriser gets a peel and a remainder on every 40-cell
+ * row; vectors written out have neither. */
+#if defined(CP_REAL_FLOAT)
+typedef __mmask16 cp_vmask;
+#define CP_VMASK_ALL ((cp_vmask)0xFFFF)
+#define CP_VLOADZ(m, p) ((cp_rv)_mm512_maskz_loadu_ps((m), (p)))
+#define CP_VSTOREM(p, m, v) _mm512_mask_storeu_ps((p), (m), (__m512)(v))
+#else
+typedef __mmask8 cp_vmask;
+#define CP_VMASK_ALL ((cp_vmask)0xFF)
+#define CP_VLOADZ(m, p) ((cp_rv)_mm512_maskz_loadu_pd((m), (p)))
+#define CP_VSTOREM(p, m, v) _mm512_mask_storeu_pd((p), (m), (__m512d)(v))
+#endif
+
+static inline __attribute__((always_inline)) cp_rv
+vload(const cp_real *p, cp_vmask m)
+{
+    if (m == CP_VMASK_ALL) {
+        cp_rv v;
+        memcpy(&v, p, sizeof v);
+        return v;
+    }
+    return CP_VLOADZ(m, p);
+}
+
+static inline __attribute__((always_inline)) void
+vstore(cp_real *p, cp_vmask m, cp_rv v)
+{
+    if (m == CP_VMASK_ALL) memcpy(p, &v, sizeof v);
+    else CP_VSTOREM(p, m, v);
+}
+
+/* Cells [x0, x0 + n) of row `row` (n <= CP_RV_LANES); lo / hi: this vector
+ * holds the row's first / last cell (compile-time at every call). */
+/* What odd_vec reads of the lattice, copied to locals once per sweep: read
+ * through l, every store into fbuf could alias l's fields, and the compiler
+ * would reload them and redo the collision's scalar set-up per vector. */
+typedef struct {
+    cp_real *fb;
+    const cp_real *fx, *fy, *fz;
+    cp_real *rho, *ux, *uy, *uz;
+    cp_r wp, wm, bfx, bfy, bfz;
+} odd_ctx;
+
+static inline __attribute__((always_inline)) void
+odd_vec(const odd_ctx k, const odd_row *o, size_t row, int x0, int n,
+        const int lo, const int hi, const int ff, const int sm, const int co)
+{
+    cp_real *const fb = k.fb;
+    const cp_vmask live =
+        n == CP_RV_LANES ? CP_VMASK_ALL : (cp_vmask)((1u << n) - 1u);
+    const cp_vmask first = (cp_vmask)1u, last = (cp_vmask)(1u << (n - 1));
+    cp_rv g[CP_Q];
+#define CP_X_LD(i, op, cx, cy, cz, w)                                          \
+    {                                                                          \
+        const int edge_lo = lo && (cx) > 0, edge_hi = hi && (cx) < 0;          \
+        cp_vmask m = live;                                                     \
+        if (edge_lo) m = (cp_vmask)(m & ~first);                               \
+        if (edge_hi) m = (cp_vmask)(m & ~last);                                \
+        g[i] = vload(fb + o->rd[i] + x0, m);                                   \
+        if (edge_lo) g[i][0] = fb[o->rde[i]];                                  \
+        if (edge_hi) g[i][n - 1] = fb[o->rde[i]];                              \
+    }
+    CP_D3Q19_LIST(CP_X_LD)
+#undef CP_X_LD
+    const size_t c = row + (size_t)x0;
+    cp_rv Fx, Fy, Fz;
+    if (ff) {
+        Fx = vload(k.fx + c, live);
+        Fy = vload(k.fy + c, live);
+        Fz = vload(k.fz + c, live);
+    } else {
+        Fx = (cp_rv){0} + k.bfx;
+        Fy = (cp_rv){0} + k.bfy;
+        Fz = (cp_rv){0} + k.bfz;
+    }
+    cp_rv rho, vx, vy, vz;
+    if (co)
+        cp_collide_vec(g, k.wp, k.wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
+    else
+        rho = vx = vy = vz = (cp_rv){0};
+#define CP_X_ST(i, op, cx, cy, cz, w)                                          \
+    {                                                                          \
+        const int edge_lo = lo && (cx) < 0, edge_hi = hi && (cx) > 0;          \
+        cp_vmask m = live;                                                     \
+        if (edge_lo) m = (cp_vmask)(m & ~first);                               \
+        if (edge_hi) m = (cp_vmask)(m & ~last);                                \
+        vstore(fb + o->wr[i] + x0, m, g[i]);                                   \
+        if (edge_lo) fb[o->wre[i]] = g[i][0];                                  \
+        if (edge_hi) fb[o->wre[i]] = g[i][n - 1];                              \
+    }
+    CP_D3Q19_LIST(CP_X_ST)
+#undef CP_X_ST
+    if (sm) {
+        vstore(k.rho + c, live, rho);
+        vstore(k.ux + c, live, vx);
+        vstore(k.uy + c, live, vy);
+        vstore(k.uz + c, live, vz);
+    }
+}
+
+static inline __attribute__((always_inline)) void
+sweep_odd_direct(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
+                 const int co)
+{
+    const int nx = l->nx, L = CP_RV_LANES;
+    const odd_ctx k = {l->fbuf, l->fx, l->fy, l->fz, l->rho, l->ux, l->uy,
+                       l->uz, (cp_r)l->omega_plus, (cp_r)l->omega_minus,
+                       (cp_r)l->body_force[0], (cp_r)l->body_force[1],
+                       (cp_r)l->body_force[2]};
+    odd_row cur, tmpl;
+    const int tmpl_ok = l->ny >= 3 && l->nz >= 3;
+    const size_t t = 1 + (size_t)l->ny; /* y = 1, z = 1 */
+    if (tmpl_ok) odd_row_offsets(l, t, &tmpl);
+    /* the last vector of a row starts at xl and holds nl cells */
+    const int xl = (nx - 1) / L * L, nl = nx - xl;
+    for (size_t r = r0; r < r1; r++) {
+        odd_row_at(l, r, &cur, &tmpl, t, tmpl_ok);
+        const size_t row = r * (size_t)nx;
+        if (xl == 0) {
+            odd_vec(k, &cur, row, 0, nl, 1, 1, ff, sm, co);
+            continue;
+        }
+        odd_vec(k, &cur, row, 0, L, 1, 0, ff, sm, co);
+        for (int x0 = L; x0 < xl; x0 += L)
+            odd_vec(k, &cur, row, x0, L, 0, 0, ff, sm, co);
+        odd_vec(k, &cur, row, xl, nl, 0, 1, ff, sm, co);
+    }
+}
+#endif /* CP_ODD_DIRECT */
+
 /* Specialised instances: force field or constant force, moments or not. */
+#if CP_ODD_DIRECT
+#define SWEEP_ODD_DIRECT sweep_odd_direct
+#else
+#define SWEEP_ODD_DIRECT(...) ((void)0)
+#endif
 #define CP_SWEEP_INSTANCES(FF, SM)                                             \
     static void sweep_even_##FF##SM(cp_lbm *l, size_t c0, size_t c1)           \
     {                                                                          \
@@ -472,7 +631,10 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
     }                                                                          \
     static void sweep_odd_##FF##SM(cp_lbm *l, size_t r0, size_t r1)            \
     {                                                                          \
-        sweep_odd_rows(l, r0, r1, FF, SM, 1);                                        \
+        if (CP_ODD_DIRECT && l->odd_direct)                                    \
+            SWEEP_ODD_DIRECT(l, r0, r1, FF, SM, 1);                            \
+        else                                                                   \
+            sweep_odd_rows(l, r0, r1, FF, SM, 1);                              \
     }
 CP_SWEEP_INSTANCES(0, 0)
 CP_SWEEP_INSTANCES(0, 1)
@@ -503,6 +665,8 @@ void cp_lbm_sweep_stream_only(cp_lbm *l, int parity)
     thread_rows(l, &r0, &r1);
     if ((parity & 1) == 0)
         sweep_even_range(l, r0 * (size_t)l->nx, r1 * (size_t)l->nx, 0, 0, 0);
+    else if (CP_ODD_DIRECT && l->odd_direct)
+        SWEEP_ODD_DIRECT(l, r0, r1, 0, 0, 0);
     else
         sweep_odd_rows(l, r0, r1, 0, 0, 0);
     cp_team_barrier();

@@ -63,6 +63,9 @@ typedef struct cp_lbm {
     cp_real *fx, *fy, *fz;        /* per-cell force field, zero-initialised */
     int use_force_field;          /* 1: sweeps read fx/fy/fz; 0: body_force */
     long step;                    /* steps taken: parity = step & 1         */
+    int odd_direct;   /* 1: odd step as direct vectors (AVX-512 builds; the
+                       * default there), 0: through the row buffer. Same
+                       * results bit for bit; tests switch it.              */
 } cp_lbm;
 
 /* Create a lattice: checks the parameters (tau margin, sizes, memory), then
