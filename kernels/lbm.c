@@ -11,9 +11,9 @@
 #endif
 #if defined(__AVX512F__)
 #include <immintrin.h>
-#define CP_ODD_DIRECT 1 /* the direct odd step needs masked vector loads */
+#define CP_VEC_SWEEPS 1 /* the vector sweeps need masked loads and stores */
 #else
-#define CP_ODD_DIRECT 0
+#define CP_VEC_SWEEPS 0
 #endif
 
 void cp_lbm_params_default(cp_lbm_params *p)
@@ -106,7 +106,7 @@ cp_status cp_lbm_create(cp_lbm **out, const cp_lbm_params *p, cp_msg *msg)
     l->omega_minus = p->collision == CP_COLLIDE_TRT
                          ? 1.0 / (0.5 + magic / (p->tau - 0.5))
                          : l->omega_plus;
-    l->odd_direct = CP_ODD_DIRECT;
+    l->vec_sweeps = CP_VEC_SWEEPS;
 
     size_t fbytes = (size_t)CP_Q * l->stride * sizeof(cp_real);
     l->fbuf = cp_alloc(fbytes);
@@ -471,7 +471,7 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
 
 
 
-#if CP_ODD_DIRECT
+#if CP_VEC_SWEEPS
 /* The odd step without the row buffer: whole vectors of CP_RV_LANES cells
  * of a row load their 19 populations straight from where odd_row says
  * (unaligned loads), collide as vectors (cp_collide_vec: the same text as
@@ -481,14 +481,17 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
  * rde (load) or gives it to wre (store), and a row shorter than a whole
  * number of vectors masks the lanes past its end; masked lanes are not
  * touched in memory. Every population slot is read and written by exactly
- * one cell in a sweep (lbm.h), so the order of cells is free and no lane
+ * one cell in a sweep (the odd step reads array a at x + c_a and writes it
+ * there), so the order of cells is free and no lane
  * ever reads a slot another cell writes.
  *
  * Why not the buffer: its 38 copies per cell cost more than the collision
  * (odd step without collision: 4.9 ns per cell against the even step's
  * 1.9, paper box, 1 thread, perf/RESULTS.md), and a direct loop written
  * for the auto-vectoriser gets a peel and a remainder on every 40-cell
- * row; vectors written out have neither. */
+ * row; vectors written out have neither. The even step below takes the
+ * same form: with the lattice's fields in locals (sweep_ctx) it beats the
+ * auto-vectorised loop by ~5 % on the paper box (perf/RESULTS.md). */
 #if defined(CP_REAL_FLOAT)
 typedef __mmask16 cp_vmask;
 #define CP_VMASK_ALL ((cp_vmask)0xFFFF)
@@ -529,10 +532,10 @@ typedef struct {
     const cp_real *fx, *fy, *fz;
     cp_real *rho, *ux, *uy, *uz;
     cp_r wp, wm, bfx, bfy, bfz;
-} odd_ctx;
+} sweep_ctx;
 
 static inline __attribute__((always_inline)) void
-odd_vec(const odd_ctx k, const odd_row *o, size_t row, int x0, int n,
+odd_vec(const sweep_ctx k, const odd_row *o, size_t row, int x0, int n,
         const int lo, const int hi, const int ff, const int sm, const int co)
 {
     cp_real *const fb = k.fb;
@@ -593,7 +596,7 @@ sweep_odd_direct(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                  const int co)
 {
     const int nx = l->nx, L = CP_RV_LANES;
-    const odd_ctx k = {l->fbuf, l->fx, l->fy, l->fz, l->rho, l->ux, l->uy,
+    const sweep_ctx k = {l->fbuf, l->fx, l->fy, l->fz, l->rho, l->ux, l->uy,
                        l->uz, (cp_r)l->omega_plus, (cp_r)l->omega_minus,
                        (cp_r)l->body_force[0], (cp_r)l->body_force[1],
                        (cp_r)l->body_force[2]};
@@ -616,22 +619,74 @@ sweep_odd_direct(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
         odd_vec(k, &cur, row, xl, nl, 0, 1, ff, sm, co);
     }
 }
-#endif /* CP_ODD_DIRECT */
+
+/* The even step in the same vector form: cells [c0, c1) of one thread,
+ * whole vectors and a masked tail. */
+static inline __attribute__((always_inline)) void
+sweep_even_direct(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm,
+                  const int co)
+{
+    const sweep_ctx k = {l->fbuf, l->fx, l->fy, l->fz, l->rho, l->ux, l->uy,
+                       l->uz, (cp_r)l->omega_plus, (cp_r)l->omega_minus,
+                       (cp_r)l->body_force[0], (cp_r)l->body_force[1],
+                       (cp_r)l->body_force[2]};
+    const size_t S = l->stride, L = CP_RV_LANES;
+    cp_real *const fb = k.fb;
+    for (size_t c = c0; c < c1; c += L) {
+        const size_t n = c1 - c < L ? c1 - c : L;
+        const cp_vmask live =
+            n == L ? CP_VMASK_ALL : (cp_vmask)((1u << n) - 1u);
+        cp_rv g[CP_Q];
+#define CP_X_LD(i, op, cx, cy, cz, w) g[i] = vload(fb + (size_t)(i) * S + c, live);
+        CP_D3Q19_LIST(CP_X_LD)
+#undef CP_X_LD
+        cp_rv Fx, Fy, Fz;
+        if (ff) {
+            Fx = vload(k.fx + c, live);
+            Fy = vload(k.fy + c, live);
+            Fz = vload(k.fz + c, live);
+        } else {
+            Fx = (cp_rv){0} + k.bfx;
+            Fy = (cp_rv){0} + k.bfy;
+            Fz = (cp_rv){0} + k.bfz;
+        }
+        cp_rv rho, vx, vy, vz;
+        if (co)
+            cp_collide_vec(g, k.wp, k.wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
+        else
+            rho = vx = vy = vz = (cp_rv){0};
+#define CP_X_ST(i, op, cx, cy, cz, w) vstore(fb + (size_t)(op) * S + c, live, g[i]);
+        CP_D3Q19_LIST(CP_X_ST)
+#undef CP_X_ST
+        if (sm) {
+            vstore(k.rho + c, live, rho);
+            vstore(k.ux + c, live, vx);
+            vstore(k.uy + c, live, vy);
+            vstore(k.uz + c, live, vz);
+        }
+    }
+}
+#endif /* CP_VEC_SWEEPS */
 
 /* Specialised instances: force field or constant force, moments or not. */
-#if CP_ODD_DIRECT
+#if CP_VEC_SWEEPS
 #define SWEEP_ODD_DIRECT sweep_odd_direct
+#define SWEEP_EVEN_DIRECT sweep_even_direct
 #else
+#define SWEEP_EVEN_DIRECT(...) ((void)0)
 #define SWEEP_ODD_DIRECT(...) ((void)0)
 #endif
 #define CP_SWEEP_INSTANCES(FF, SM)                                             \
     static void sweep_even_##FF##SM(cp_lbm *l, size_t c0, size_t c1)           \
     {                                                                          \
-        sweep_even_range(l, c0, c1, FF, SM, 1);                                       \
+        if (CP_VEC_SWEEPS && l->vec_sweeps)                                    \
+            SWEEP_EVEN_DIRECT(l, c0, c1, FF, SM, 1);                           \
+        else                                                                   \
+            sweep_even_range(l, c0, c1, FF, SM, 1);                            \
     }                                                                          \
     static void sweep_odd_##FF##SM(cp_lbm *l, size_t r0, size_t r1)            \
     {                                                                          \
-        if (CP_ODD_DIRECT && l->odd_direct)                                    \
+        if (CP_VEC_SWEEPS && l->vec_sweeps)                                    \
             SWEEP_ODD_DIRECT(l, r0, r1, FF, SM, 1);                            \
         else                                                                   \
             sweep_odd_rows(l, r0, r1, FF, SM, 1);                              \
@@ -663,9 +718,11 @@ void cp_lbm_sweep_stream_only(cp_lbm *l, int parity)
 {
     size_t r0, r1;
     thread_rows(l, &r0, &r1);
-    if ((parity & 1) == 0)
+    if ((parity & 1) == 0 && CP_VEC_SWEEPS && l->vec_sweeps)
+        SWEEP_EVEN_DIRECT(l, r0 * (size_t)l->nx, r1 * (size_t)l->nx, 0, 0, 0);
+    else if ((parity & 1) == 0)
         sweep_even_range(l, r0 * (size_t)l->nx, r1 * (size_t)l->nx, 0, 0, 0);
-    else if (CP_ODD_DIRECT && l->odd_direct)
+    else if (CP_VEC_SWEEPS && l->vec_sweeps)
         SWEEP_ODD_DIRECT(l, r0, r1, 0, 0, 0);
     else
         sweep_odd_rows(l, r0, r1, 0, 0, 0);

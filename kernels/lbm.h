@@ -63,8 +63,9 @@ typedef struct cp_lbm {
     cp_real *fx, *fy, *fz;        /* per-cell force field, zero-initialised */
     int use_force_field;          /* 1: sweeps read fx/fy/fz; 0: body_force */
     long step;                    /* steps taken: parity = step & 1         */
-    int odd_direct;   /* 1: odd step as direct vectors (AVX-512 builds; the
-                       * default there), 0: through the row buffer. Same
+    int vec_sweeps;   /* 1: both sweeps as explicit 64-byte vectors (the
+                       * default in AVX-512 builds), 0: the auto-vectorised
+                       * even loop and the odd step's row buffer. Same
                        * results bit for bit; tests switch it.              */
 } cp_lbm;
 

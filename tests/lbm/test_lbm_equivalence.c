@@ -95,28 +95,29 @@ static void threads_bitwise(const char *name, int nx, int ny, int nz, const int 
     cp_lbm_destroy(&b);
 }
 
-/* The odd step's two forms, direct vectors (the default where the build
- * has AVX-512) and the row buffer: the same results bit for bit, after an
- * odd and an even number of steps. Row lengths around the vector width
+/* The sweeps' two forms, explicit vectors (the default where the build has
+ * AVX-512: both steps direct, no row buffer) and the auto-vectorised even
+ * loop with the odd step's row buffer: the same results bit for bit, after
+ * an odd and an even number of steps. Row lengths around the vector width
  * (8 lanes in double, 16 in float) exercise the edge and tail masks. */
-static void odd_paths_bitwise(const char *name, int nx, int ny, int nz,
+static void sweep_paths_bitwise(const char *name, int nx, int ny, int nz,
                               const int per[3], cp_collision col, int ff)
 {
     for (int nsteps = 5; nsteps <= 6; nsteps++) {
         cp_lbm *a = make(nx, ny, nz, per, col, 0.7, ff, 4242u);
         cp_lbm *b = make(nx, ny, nz, per, col, 0.7, ff, 4242u);
-        if (!a->odd_direct) {
-            printf("# %s: this build has no direct odd step (no AVX-512); "
-                   "both runs take the row buffer\n", name);
+        if (!a->vec_sweeps) {
+            printf("# %s: this build has no vector sweeps (no AVX-512); "
+                   "both runs take the plain path\n", name);
         }
-        b->odd_direct = 0;
+        b->vec_sweeps = 0;
         cp_lbm_run(a, nsteps, 1);
         cp_lbm_run(b, nsteps, 1);
         int same = memcmp(a->fbuf, b->fbuf, CP_Q * a->stride * sizeof(cp_real)) == 0;
         cp_real *ma[4] = {a->rho, a->ux, a->uy, a->uz}, *mb[4] = {b->rho, b->ux, b->uy, b->uz};
         for (int k = 0; k < 4; k++)
             same = same && memcmp(ma[k], mb[k], a->ncells * sizeof(cp_real)) == 0;
-        cp_check(same, "%s, %d steps: direct and buffered odd step bitwise equal", name, nsteps);
+        cp_check(same, "%s, %d steps: vector and plain sweeps bitwise equal", name, nsteps);
         cp_lbm_destroy(&a);
         cp_lbm_destroy(&b);
     }
@@ -144,13 +145,13 @@ int main(void)
     const int nxs[] = {1, 2, 7, 8, 9, 15, 16, 17, 24, 40, 70};
     for (size_t k = 0; k < sizeof nxs / sizeof nxs[0]; k++) {
         char name[96];
-        snprintf(name, sizeof name, "odd paths, %d x 5 x 4, walls, BGK, field", nxs[k]);
-        odd_paths_bitwise(name, nxs[k], 5, 4, walls, CP_COLLIDE_BGK, 1);
-        snprintf(name, sizeof name, "odd paths, %d x 4 x 3, periodic x, TRT, body force", nxs[k]);
-        odd_paths_bitwise(name, nxs[k], 4, 3, mixed, CP_COLLIDE_TRT, 0);
+        snprintf(name, sizeof name, "sweep paths, %d x 5 x 4, walls, BGK, field", nxs[k]);
+        sweep_paths_bitwise(name, nxs[k], 5, 4, walls, CP_COLLIDE_BGK, 1);
+        snprintf(name, sizeof name, "sweep paths, %d x 4 x 3, periodic x, TRT, body force", nxs[k]);
+        sweep_paths_bitwise(name, nxs[k], 4, 3, mixed, CP_COLLIDE_TRT, 0);
     }
-    odd_paths_bitwise("odd paths, paper box 40x40x10, walls, TRT, field", 40, 40, 10, walls, CP_COLLIDE_TRT, 1);
-    odd_paths_bitwise("odd paths, 16x6x5 periodic all, BGK, field", 16, 6, 5, per, CP_COLLIDE_BGK, 1);
+    sweep_paths_bitwise("sweep paths, paper box 40x40x10, walls, TRT, field", 40, 40, 10, walls, CP_COLLIDE_TRT, 1);
+    sweep_paths_bitwise("sweep paths, 16x6x5 periodic all, BGK, field", 16, 6, 5, per, CP_COLLIDE_BGK, 1);
     threads_bitwise("paper box 40x40x10, walls, field", 40, 40, 10, walls, CP_COLLIDE_BGK, 1);
     threads_bitwise("17x13x11 periodic x, TRT", 17, 13, 11, mixed, CP_COLLIDE_TRT, 0);
     return cp_test_finish();
