@@ -504,6 +504,17 @@ typedef __mmask8 cp_vmask;
 #define CP_VSTOREM(p, m, v) _mm512_mask_storeu_pd((p), (m), (__m512d)(v))
 #endif
 
+/* Software prefetch distance of the vector sweeps, in elements (512 bytes:
+ * 8 lines ahead in double, 4 in float), with write intent (the slot read is
+ * the slot written). On the large box the hardware prefetcher alone leaves
+ * the sweeps waiting on memory. Paired, lbm-bgk 256x128x128: the even
+ * step's prefetch +9 % (1 and 2 threads); then the odd step's +68 % (1
+ * thread) and 2.0x (2 threads), to 96 % / 87 % of the in-run roofline;
+ * 256 to 1024 bytes about the same; paper box neutral to +5 %
+ * (perf/RESULTS.md). */
+#define CP_PF_AHEAD ((size_t)512 / sizeof(cp_real))
+
+
 static inline __attribute__((always_inline)) cp_rv
 vload(const cp_real *p, cp_vmask m)
 {
@@ -536,7 +547,8 @@ typedef struct {
 
 static inline __attribute__((always_inline)) void
 odd_vec(const sweep_ctx k, const odd_row *o, size_t row, int x0, int n,
-        const int lo, const int hi, const int ff, const int sm, const int co)
+        const int lo, const int hi, const int pf, const int ff, const int sm,
+        const int co)
 {
     cp_real *const fb = k.fb;
     const cp_vmask live =
@@ -549,6 +561,7 @@ odd_vec(const sweep_ctx k, const odd_row *o, size_t row, int x0, int n,
         cp_vmask m = live;                                                     \
         if (edge_lo) m = (cp_vmask)(m & ~first);                               \
         if (edge_hi) m = (cp_vmask)(m & ~last);                                \
+        if (pf) __builtin_prefetch(fb + o->rd[i] + x0 + CP_PF_AHEAD, 1, 3);   \
         g[i] = vload(fb + o->rd[i] + x0, m);                                   \
         if (edge_lo) g[i][0] = fb[o->rde[i]];                                  \
         if (edge_hi) g[i][n - 1] = fb[o->rde[i]];                              \
@@ -609,14 +622,18 @@ sweep_odd_direct(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
     for (size_t r = r0; r < r1; r++) {
         odd_row_at(l, r, &cur, &tmpl, t, tmpl_ok);
         const size_t row = r * (size_t)nx;
+        /* prefetch along each direction's stream; an interior row's next
+         * row follows it in memory, so the lines ahead of a row's end are
+         * the next row's first (not past the thread's last row) */
+        const int pf = r + 1 < r1;
         if (xl == 0) {
-            odd_vec(k, &cur, row, 0, nl, 1, 1, ff, sm, co);
+            odd_vec(k, &cur, row, 0, nl, 1, 1, pf, ff, sm, co);
             continue;
         }
-        odd_vec(k, &cur, row, 0, L, 1, 0, ff, sm, co);
+        odd_vec(k, &cur, row, 0, L, 1, 0, pf, ff, sm, co);
         for (int x0 = L; x0 < xl; x0 += L)
-            odd_vec(k, &cur, row, x0, L, 0, 0, ff, sm, co);
-        odd_vec(k, &cur, row, xl, nl, 0, 1, ff, sm, co);
+            odd_vec(k, &cur, row, x0, L, 0, 0, pf, ff, sm, co);
+        odd_vec(k, &cur, row, xl, nl, 0, 1, pf, ff, sm, co);
     }
 }
 
@@ -637,6 +654,12 @@ sweep_even_direct(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm,
         const cp_vmask live =
             n == L ? CP_VMASK_ALL : (cp_vmask)((1u << n) - 1u);
         cp_rv g[CP_Q];
+        if (c + CP_PF_AHEAD < c1) {
+#define CP_X_PF(i, op, cx, cy, cz, w)                                          \
+    __builtin_prefetch(fb + (size_t)(i) * S + c + CP_PF_AHEAD, 1, 3);
+            CP_D3Q19_LIST(CP_X_PF)
+#undef CP_X_PF
+        }
 #define CP_X_LD(i, op, cx, cy, cz, w) g[i] = vload(fb + (size_t)(i) * S + c, live);
         CP_D3Q19_LIST(CP_X_LD)
 #undef CP_X_LD
