@@ -533,9 +533,7 @@ vstore(cp_real *p, cp_vmask m, cp_rv v)
     else CP_VSTOREM(p, m, v);
 }
 
-/* Cells [x0, x0 + n) of row `row` (n <= CP_RV_LANES); lo / hi: this vector
- * holds the row's first / last cell (compile-time at every call). */
-/* What odd_vec reads of the lattice, copied to locals once per sweep: read
+/* What the vector sweeps read of the lattice, copied to locals once per sweep: read
  * through l, every store into fbuf could alias l's fields, and the compiler
  * would reload them and redo the collision's scalar set-up per vector. */
 typedef struct {
@@ -544,6 +542,39 @@ typedef struct {
     cp_real *rho, *ux, *uy, *uz;
     cp_r wp, wm, bfx, bfy, bfz;
 } sweep_ctx;
+
+/* Collide the vector of cells [c, c + lanes of live) held in g: the
+ * force field or constant force, the collision (co = 0: none, the
+ * stream-only benchmark) and the moments (sm). Shared by both sweeps. */
+static inline __attribute__((always_inline)) void
+collide_vec_at(const sweep_ctx k, cp_rv g[CP_Q], size_t c, cp_vmask live,
+               const int ff, const int sm, const int co)
+{
+    cp_rv Fx, Fy, Fz;
+    if (ff) {
+        Fx = vload(k.fx + c, live);
+        Fy = vload(k.fy + c, live);
+        Fz = vload(k.fz + c, live);
+    } else {
+        Fx = (cp_rv){0} + k.bfx;
+        Fy = (cp_rv){0} + k.bfy;
+        Fz = (cp_rv){0} + k.bfz;
+    }
+    cp_rv rho, vx, vy, vz;
+    if (co)
+        cp_collide_vec(g, k.wp, k.wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
+    else
+        rho = vx = vy = vz = (cp_rv){0};
+    if (sm) {
+        vstore(k.rho + c, live, rho);
+        vstore(k.ux + c, live, vx);
+        vstore(k.uy + c, live, vy);
+        vstore(k.uz + c, live, vz);
+    }
+}
+
+/* Cells [x0, x0 + n) of row `row` (n <= CP_RV_LANES); lo / hi: this vector
+ * holds the row's first / last cell (compile-time at every call). */
 
 static inline __attribute__((always_inline)) void
 odd_vec(const sweep_ctx k, const odd_row *o, size_t row, int x0, int n,
@@ -568,22 +599,7 @@ odd_vec(const sweep_ctx k, const odd_row *o, size_t row, int x0, int n,
     }
     CP_D3Q19_LIST(CP_X_LD)
 #undef CP_X_LD
-    const size_t c = row + (size_t)x0;
-    cp_rv Fx, Fy, Fz;
-    if (ff) {
-        Fx = vload(k.fx + c, live);
-        Fy = vload(k.fy + c, live);
-        Fz = vload(k.fz + c, live);
-    } else {
-        Fx = (cp_rv){0} + k.bfx;
-        Fy = (cp_rv){0} + k.bfy;
-        Fz = (cp_rv){0} + k.bfz;
-    }
-    cp_rv rho, vx, vy, vz;
-    if (co)
-        cp_collide_vec(g, k.wp, k.wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
-    else
-        rho = vx = vy = vz = (cp_rv){0};
+    collide_vec_at(k, g, row + (size_t)x0, live, ff, sm, co);
 #define CP_X_ST(i, op, cx, cy, cz, w)                                          \
     {                                                                          \
         const int edge_lo = lo && (cx) < 0, edge_hi = hi && (cx) > 0;          \
@@ -596,12 +612,6 @@ odd_vec(const sweep_ctx k, const odd_row *o, size_t row, int x0, int n,
     }
     CP_D3Q19_LIST(CP_X_ST)
 #undef CP_X_ST
-    if (sm) {
-        vstore(k.rho + c, live, rho);
-        vstore(k.ux + c, live, vx);
-        vstore(k.uy + c, live, vy);
-        vstore(k.uz + c, live, vz);
-    }
 }
 
 static inline __attribute__((always_inline)) void
@@ -663,30 +673,10 @@ sweep_even_direct(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm,
 #define CP_X_LD(i, op, cx, cy, cz, w) g[i] = vload(fb + (size_t)(i) * S + c, live);
         CP_D3Q19_LIST(CP_X_LD)
 #undef CP_X_LD
-        cp_rv Fx, Fy, Fz;
-        if (ff) {
-            Fx = vload(k.fx + c, live);
-            Fy = vload(k.fy + c, live);
-            Fz = vload(k.fz + c, live);
-        } else {
-            Fx = (cp_rv){0} + k.bfx;
-            Fy = (cp_rv){0} + k.bfy;
-            Fz = (cp_rv){0} + k.bfz;
-        }
-        cp_rv rho, vx, vy, vz;
-        if (co)
-            cp_collide_vec(g, k.wp, k.wm, Fx, Fy, Fz, &rho, &vx, &vy, &vz);
-        else
-            rho = vx = vy = vz = (cp_rv){0};
+        collide_vec_at(k, g, c, live, ff, sm, co);
 #define CP_X_ST(i, op, cx, cy, cz, w) vstore(fb + (size_t)(op) * S + c, live, g[i]);
         CP_D3Q19_LIST(CP_X_ST)
 #undef CP_X_ST
-        if (sm) {
-            vstore(k.rho + c, live, rho);
-            vstore(k.ux + c, live, vx);
-            vstore(k.uy + c, live, vy);
-            vstore(k.uz + c, live, vz);
-        }
     }
 }
 #endif /* CP_VEC_SWEEPS */
