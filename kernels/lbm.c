@@ -9,6 +9,11 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+/* How far ahead the vector sweeps prefetch (see CP_PF_AHEAD below); the
+ * population allocation has this much tail, so that a prefetch from the
+ * top rows of the last direction array still points into it. */
+#define CP_PF_BYTES 512
+
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #define CP_VEC_SWEEPS 1 /* the vector sweeps need masked loads and stores */
@@ -40,7 +45,7 @@ size_t cp_lbm_bytes(const cp_lbm_params *p)
 {
     if (p->nx < 1 || p->ny < 1 || p->nz < 1) return 0;
     double n = (double)p->nx * p->ny * p->nz;
-    double b = (double)CP_Q * (n * sizeof(cp_real) + 4096 + 128) +
+    double b = (double)CP_Q * (n * sizeof(cp_real) + 4096 + 128) + CP_PF_BYTES +
                7.0 * (n * sizeof(cp_real) + CP_ALIGN);
     return b > (double)SIZE_MAX ? SIZE_MAX : (size_t)b;
 }
@@ -108,7 +113,7 @@ cp_status cp_lbm_create(cp_lbm **out, const cp_lbm_params *p, cp_msg *msg)
                          : l->omega_plus;
     l->vec_sweeps = CP_VEC_SWEEPS;
 
-    size_t fbytes = (size_t)CP_Q * l->stride * sizeof(cp_real);
+    size_t fbytes = (size_t)CP_Q * l->stride * sizeof(cp_real) + CP_PF_BYTES;
     l->fbuf = cp_alloc(fbytes);
     cp_real **fields[7] = {&l->rho, &l->ux, &l->uy, &l->uz,
                            &l->fx,  &l->fy, &l->fz};
@@ -512,7 +517,7 @@ typedef __mmask8 cp_vmask;
  * thread) and 2.0x (2 threads), to 96 % / 87 % of the in-run roofline;
  * 256 to 1024 bytes about the same; paper box neutral to +5 %
  * (perf/RESULTS.md). */
-#define CP_PF_AHEAD ((size_t)512 / sizeof(cp_real))
+#define CP_PF_AHEAD ((size_t)CP_PF_BYTES / sizeof(cp_real))
 
 
 static inline __attribute__((always_inline)) cp_rv
