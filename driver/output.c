@@ -1122,15 +1122,90 @@ static herr_t copy_attr(hid_t src, const char *name, const H5A_info_t *info, voi
  * every object's attributes are copied by copy_attr: HDF5 1.10.8's H5Ocopy
  * dereferences a NULL pointer when it copies dense-stored (> 8) attributes of
  * variable-length type (the /analysis groups have ~20). */
-static herr_t copy_tree(hid_t src, const char *name, hid_t dst);
+static herr_t copy_tree(hid_t src, const char *name, hid_t dst, hsize_t keep);
+
+typedef struct {
+    hid_t dst;
+    hsize_t keep;
+} member_ctx;
 
 static herr_t copy_member(hid_t g, const char *name, const H5L_info_t *info, void *data)
 {
     (void)info;
-    return copy_tree(g, name, *(hid_t *)data);
+    const member_ctx *m = data;
+    return copy_tree(g, name, m->dst, m->keep);
 }
 
-static herr_t copy_tree(hid_t src, const char *name, hid_t dst)
+/* A dataset that grows along its first axis (a time series column, a
+ * trajectory), copied by reading and writing its first `keep` rows in blocks,
+ * not by H5Ocopy: a kill inside the flush that extended it can leave its
+ * last chunk's address past the end of the file, and HDF5 1.10's H5Ocopy
+ * then crashes (SIGSEGV in H5T_close_real; run_faults_kills, seed 126 of two
+ * concurrent runs), where reading the rows before it works. The restart keeps
+ * only the checkpoint's rows, which were flushed before the kill. Returns 1
+ * when the dataset is not of that kind (the caller copies it whole). */
+static int copy_rows(hid_t src, const char *name, hid_t dst, hsize_t keep, herr_t *e)
+{
+    hid_t d = H5Dopen2(src, name, H5P_DEFAULT);
+    if (d < 0) {
+        *e = -1;
+        return 0;
+    }
+    hid_t sp = H5Dget_space(d), dcpl = H5Dget_create_plist(d), t = H5Dget_type(d);
+    hsize_t dims[8], maxd[8];
+    int rank = sp < 0 ? -1 : H5Sget_simple_extent_ndims(sp);
+    int grows = rank >= 1 && rank <= 8 && dcpl >= 0 && t >= 0 &&
+                H5Pget_layout(dcpl) == H5D_CHUNKED && H5Tis_variable_str(t) == 0 &&
+                H5Tdetect_class(t, H5T_VLEN) == 0 &&
+                H5Sget_simple_extent_dims(sp, dims, maxd) == rank && maxd[0] == H5S_UNLIMITED;
+    if (!grows) {
+        if (t >= 0) H5Tclose(t);
+        if (dcpl >= 0) H5Pclose(dcpl);
+        if (sp >= 0) H5Sclose(sp);
+        H5Dclose(d);
+        H5Eclear2(H5E_DEFAULT);
+        return 1;
+    }
+    const hsize_t n = dims[0] < keep ? dims[0] : keep;
+    hsize_t nd[8];
+    for (int k = 0; k < rank; k++) nd[k] = dims[k];
+    nd[0] = n;
+    hid_t dsp = H5Screate_simple(rank, nd, maxd);
+    hid_t o = dsp < 0 ? -1 : H5Dcreate2(dst, name, t, dsp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    herr_t err = o < 0 ? -1 : 0;
+    size_t row = H5Tget_size(t);
+    for (int k = 1; k < rank; k++) row *= (size_t)dims[k];
+    const hsize_t block = row ? (hsize_t)(((size_t)4 << 20) / row + 1) : 1;
+    void *buf = err < 0 || n == 0 ? NULL : malloc((size_t)(block < n ? block : n) * row);
+    if (n > 0 && !buf) err = -1;
+    for (hsize_t r0 = 0; err >= 0 && r0 < n; r0 += block) {
+        hsize_t start[8] = {0}, cnt[8];
+        for (int k = 0; k < rank; k++) cnt[k] = dims[k];
+        start[0] = r0;
+        cnt[0] = n - r0 < block ? n - r0 : block;
+        hid_t ms = H5Screate_simple(rank, cnt, NULL);
+        hid_t fs = H5Dget_space(d), ts = H5Dget_space(o);
+        err = ms < 0 || fs < 0 || ts < 0 ? -1 : 0;
+        if (err >= 0) err = H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, cnt, NULL);
+        if (err >= 0) err = H5Sselect_hyperslab(ts, H5S_SELECT_SET, start, NULL, cnt, NULL);
+        if (err >= 0) err = H5Dread(d, t, ms, fs, H5P_DEFAULT, buf);
+        if (err >= 0) err = H5Dwrite(o, t, ms, ts, H5P_DEFAULT, buf);
+        if (ms >= 0) H5Sclose(ms);
+        if (fs >= 0) H5Sclose(fs);
+        if (ts >= 0) H5Sclose(ts);
+    }
+    free(buf);
+    if (o >= 0) H5Dclose(o);
+    if (dsp >= 0) H5Sclose(dsp);
+    H5Tclose(t);
+    H5Pclose(dcpl);
+    H5Sclose(sp);
+    H5Dclose(d);
+    *e = err;
+    return 0;
+}
+
+static herr_t copy_tree(hid_t src, const char *name, hid_t dst, hsize_t keep)
 {
     hid_t so = H5Oopen(src, name, H5P_DEFAULT);
     if (so < 0) return -1;
@@ -1140,7 +1215,10 @@ static herr_t copy_tree(hid_t src, const char *name, hid_t dst)
     if (type == H5I_GROUP) {
         dobj = H5Gcreate2(dst, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
         hsize_t idx = 0;
-        e = dobj < 0 ? -1 : H5Literate(so, H5_INDEX_NAME, H5_ITER_INC, &idx, copy_member, &dobj);
+        member_ctx m = {dobj, keep};
+        e = dobj < 0 ? -1 : H5Literate(so, H5_INDEX_NAME, H5_ITER_INC, &idx, copy_member, &m);
+    } else if (type == H5I_DATASET && copy_rows(src, name, dst, keep, &e) == 0) {
+        if (e >= 0) dobj = H5Oopen(dst, name, H5P_DEFAULT);
     } else {
         hid_t ocp = H5Pcreate(H5P_OBJECT_COPY);
         H5Pset_copy_object(ocp, H5O_COPY_WITHOUT_ATTR_FLAG);
@@ -1157,6 +1235,7 @@ static herr_t copy_tree(hid_t src, const char *name, hid_t dst)
 
 typedef struct {
     hid_t dst;
+    hsize_t rows, frames; /* the checkpoint's counts */
     char failed[96];
 } copy_ctx;
 
@@ -1165,7 +1244,12 @@ static herr_t copy_root_link(hid_t g, const char *name, const H5L_info_t *info, 
     (void)info;
     copy_ctx *c = data;
     if (strcmp(name, "fields") == 0) return 0;
-    if (copy_tree(g, name, c->dst) < 0) {
+    /* growing datasets keep the checkpoint's rows: time series rows, trajectory
+     * frames; any other one is copied whole */
+    const hsize_t keep = strcmp(name, "timeseries") == 0  ? c->rows
+                         : strcmp(name, "particles") == 0 ? c->frames
+                                                          : (hsize_t)-1;
+    if (copy_tree(g, name, c->dst, keep) < 0) {
         snprintf(c->failed, sizeof c->failed, "copying /%s", name);
         return -1;
     }
@@ -1222,7 +1306,7 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
             s = h5_fail(msg, path, "copying the root attributes");
     }
     if (s == CP_OK) {
-        copy_ctx c = {dr, ""};
+        copy_ctx c = {dr, (hsize_t)rows, (hsize_t)frames, ""};
         hsize_t idx = 0;
         if (H5Literate(sr, H5_INDEX_NAME, H5_ITER_INC, &idx, copy_root_link, &c) < 0)
             s = h5_fail(msg, path, c.failed[0] ? c.failed : "listing the root group");
@@ -1270,7 +1354,8 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
                 H5Eclear2(H5E_DEFAULT);
                 if (SF >= 0 && H5Lexists(SF, nm, H5P_DEFAULT) > 0 &&
                     H5Lget_info(SF, nm, &li, H5P_DEFAULT) >= 0 && li.type == H5L_TYPE_HARD) {
-                    ok = copy_tree(SF, nm, DF) >= 0 && read_snap_group(DF, nm, &t, &sc) == 0;
+                    ok = copy_tree(SF, nm, DF, (hsize_t)-1) >= 0 &&
+                         read_snap_group(DF, nm, &t, &sc) == 0;
                     if (!ok && H5Lexists(DF, nm, H5P_DEFAULT) > 0) H5Ldelete(DF, nm, H5P_DEFAULT);
                 }
                 snprintf(ref, sizeof ref, "%s", o->h5name);
