@@ -29,7 +29,7 @@ static void *setup_mode(const cp_bench_size *sz, char *err, cp_collision col, in
     cp_msg m;
     lbm_case *c = calloc(1, sizeof *c);
     if (cp_lbm_create(&c->l, &p, &m) != CP_OK) {
-        snprintf(err, 256, "%s", m.text);
+        snprintf(err, 256, "%.255s", m.text);
         free(c);
         return NULL;
     }
@@ -39,7 +39,7 @@ static void *setup_mode(const cp_bench_size *sz, char *err, cp_collision col, in
         for (size_t i = 0; i < c->l->ncells; i++) c->l->fz[i] = (cp_real)(1e-6 * (i % 7));
     }
     if (moments && cp_tau1_create(&c->t, c->l, &m) != CP_OK) {
-        snprintf(err, 256, "%s", m.text);
+        snprintf(err, 256, "%.255s", m.text);
         cp_lbm_destroy(&c->l);
         free(c);
         return NULL;

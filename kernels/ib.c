@@ -55,7 +55,7 @@ struct cp_ib {
     int32_t *idx;      /* cap * SPB cell indices per axis                     */
     double *w;         /* cap * SPB weights                                   */
     cp_status status;  /* of the last set_positions (shared by the team)     */
-    long serial_below; /* below this many beads the team spreads by slabs    */
+    long slab_below; /* below this many beads the team spreads by slabs    */
     int slab_axis;     /* 1 (y) or 2 (z, when nz > ny): the slabs' normal    */
     cp_ib_ops ops;
 };
@@ -191,7 +191,7 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
 }
 
 /* spread ncomp bead values, tile by tile, colour by colour. Below
- * serial_below beads the team spreads by slabs instead (one barrier instead
+ * slab_below beads the team spreads by slabs instead (one barrier instead
  * of one per colour), and a lone caller (team = 0) does it all: either way
  * the additions into every cell come in the same order (colours in order,
  * then beads in index order), so the result is the same bit for bit. */
@@ -204,7 +204,7 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
             spread_tile(ib, ib->nonempty[t], v, f, ncomp, S, 0, 0, 0, 0);
         return;
     }
-    if (ib->nb < ib->serial_below) {
+    if (ib->nb < ib->slab_below) {
         /* few beads: every thread walks all beads in the one-thread order
          * but adds only into its own slab of planes across slab_axis, so
          * each cell gets the same additions in the same order as from one
@@ -326,7 +326,7 @@ void cp_ib_params_default(cp_ib_params *p)
     p->kernel = CP_IB_PESKIN4;
     p->max_beads = 1;
     p->tile = 0;
-    p->serial_below = -1;
+    p->slab_below = -1;
 }
 
 void cp_ib_destroy(cp_ib **ibp)
@@ -379,7 +379,7 @@ cp_status cp_ib_create(cp_ib **out, const cp_ib_params *p, cp_msg *msg)
     ib->width = S;
     ib->ops = cp_ib_ops_table[p->kernel];
     ib->cap = p->max_beads;
-    ib->serial_below = p->serial_below >= 0 ? p->serial_below : 256;
+    ib->slab_below = p->slab_below >= 0 ? p->slab_below : 256;
     ib->slab_axis = p->nz > p->ny ? 2 : 1;
     int ok = 1;
     for (int a = 0; a < 3; a++) {

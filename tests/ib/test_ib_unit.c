@@ -311,7 +311,7 @@ static void test_slab_path(const int n[3], const char *what)
         p.nx = n[0]; p.ny = n[1]; p.nz = n[2];
         p.periodic[0] = p.periodic[1] = p.periodic[2] = 0;
         p.max_beads = nb;
-        p.serial_below = v == 0 ? 1000 : 0;
+        p.slab_below = v == 0 ? 1000 : 0;
         cp_ib *ib;
         cp_msg m;
         cp_ib_create(&ib, &p, &m);
