@@ -1123,6 +1123,7 @@ static herr_t copy_attr(hid_t src, const char *name, const H5A_info_t *info, voi
  * dereferences a NULL pointer when it copies dense-stored (> 8) attributes of
  * variable-length type (the /analysis groups have ~20). */
 static herr_t copy_tree(hid_t src, const char *name, hid_t dst, hsize_t keep);
+#define CP_KEEP_ALL ((hsize_t)-1) /* copy_tree's keep: every row */
 
 typedef struct {
     hid_t dst;
@@ -1248,7 +1249,7 @@ static herr_t copy_root_link(hid_t g, const char *name, const H5L_info_t *info, 
      * frames; any other one is copied whole */
     const hsize_t keep = strcmp(name, "timeseries") == 0  ? c->rows
                          : strcmp(name, "particles") == 0 ? c->frames
-                                                          : (hsize_t)-1;
+                                                          : CP_KEEP_ALL;
     if (copy_tree(g, name, c->dst, keep) < 0) {
         snprintf(c->failed, sizeof c->failed, "copying /%s", name);
         return -1;
@@ -1354,7 +1355,7 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
                 H5Eclear2(H5E_DEFAULT);
                 if (SF >= 0 && H5Lexists(SF, nm, H5P_DEFAULT) > 0 &&
                     H5Lget_info(SF, nm, &li, H5P_DEFAULT) >= 0 && li.type == H5L_TYPE_HARD) {
-                    ok = copy_tree(SF, nm, DF, (hsize_t)-1) >= 0 &&
+                    ok = copy_tree(SF, nm, DF, CP_KEEP_ALL) >= 0 &&
                          read_snap_group(DF, nm, &t, &sc) == 0;
                     if (!ok && H5Lexists(DF, nm, H5P_DEFAULT) > 0) H5Ldelete(DF, nm, H5P_DEFAULT);
                 }

@@ -55,7 +55,7 @@ struct cp_ib {
     int32_t *idx;      /* cap * SPB cell indices per axis                     */
     double *w;         /* cap * SPB weights                                   */
     cp_status status;  /* of the last set_positions (shared by the team)     */
-    long slab_below; /* below this many beads the team spreads by slabs    */
+    long slab_below;   /* below this many beads the team spreads by slabs    */
     int slab_axis;     /* 1 (y) or 2 (z, when nz > ny): the slabs' normal    */
     cp_ib_ops ops;
 };

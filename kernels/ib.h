@@ -63,7 +63,7 @@ typedef struct {
     cp_ib_kernel kernel;
     long max_beads;     /* capacity: set_positions refuses more            */
     int tile;           /* tile edge in cells (0 -> 8; raised to width)     */
-    long slab_below;  /* below this many beads the team spreads by slabs
+    long slab_below;    /* below this many beads the team spreads by slabs
                            (each thread adds all beads into its own planes:
                            one barrier instead of one per colour, which
                            cost more than the work; < 0 -> 256; same

@@ -487,8 +487,8 @@ sweep_odd_rows(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
  * number of vectors masks the lanes past its end; masked lanes are not
  * touched in memory. Every population slot is read and written by exactly
  * one cell in a sweep (the odd step reads array a at x + c_a and writes it
- * there), so the order of cells is free and no lane
- * ever reads a slot another cell writes.
+ * there), so the order of cells is free and no lane ever reads a slot
+ * another cell writes.
  *
  * Why not the buffer: its 38 copies per cell cost more than the collision
  * (odd step without collision: 4.9 ns per cell against the even step's
@@ -538,15 +538,31 @@ vstore(cp_real *p, cp_vmask m, cp_rv v)
     else CP_VSTOREM(p, m, v);
 }
 
-/* What the vector sweeps read of the lattice, copied to locals once per sweep: read
- * through l, every store into fbuf could alias l's fields, and the compiler
- * would reload them and redo the collision's scalar set-up per vector. */
+/* What the vector sweeps read of the lattice, copied to locals once per
+ * sweep: read through l, every store into fbuf could alias l's fields, and
+ * the compiler would reload them and redo the collision's scalar set-up per
+ * vector. */
 typedef struct {
     cp_real *fb;
     const cp_real *fx, *fy, *fz;
     cp_real *rho, *ux, *uy, *uz;
     cp_r wp, wm, bfx, bfy, bfz;
 } sweep_ctx;
+
+static inline sweep_ctx sweep_ctx_of(const cp_lbm *l)
+{
+    const sweep_ctx k = {l->fbuf, l->fx, l->fy, l->fz, l->rho, l->ux, l->uy,
+                         l->uz, (cp_r)l->omega_plus, (cp_r)l->omega_minus,
+                         (cp_r)l->body_force[0], (cp_r)l->body_force[1],
+                         (cp_r)l->body_force[2]};
+    return k;
+}
+
+/* The lanes of a vector that hold cells: the first n (1 <= n <= lanes). */
+static inline cp_vmask live_lanes(int n)
+{
+    return n == CP_RV_LANES ? CP_VMASK_ALL : (cp_vmask)((1u << n) - 1u);
+}
 
 /* Collide the vector of cells [c, c + lanes of live) held in g: the
  * force field or constant force, the collision (co = 0: none, the
@@ -580,15 +596,13 @@ collide_vec_at(const sweep_ctx k, cp_rv g[CP_Q], size_t c, cp_vmask live,
 
 /* Cells [x0, x0 + n) of row `row` (n <= CP_RV_LANES); lo / hi: this vector
  * holds the row's first / last cell (compile-time at every call). */
-
 static inline __attribute__((always_inline)) void
 odd_vec(const sweep_ctx k, const odd_row *o, size_t row, int x0, int n,
         const int lo, const int hi, const int pf, const int ff, const int sm,
         const int co)
 {
     cp_real *const fb = k.fb;
-    const cp_vmask live =
-        n == CP_RV_LANES ? CP_VMASK_ALL : (cp_vmask)((1u << n) - 1u);
+    const cp_vmask live = live_lanes(n);
     const cp_vmask first = (cp_vmask)1u, last = (cp_vmask)(1u << (n - 1));
     cp_rv g[CP_Q];
 #define CP_X_LD(i, op, cx, cy, cz, w)                                          \
@@ -624,10 +638,7 @@ sweep_odd_direct(cp_lbm *l, size_t r0, size_t r1, const int ff, const int sm,
                  const int co)
 {
     const int nx = l->nx, L = CP_RV_LANES;
-    const sweep_ctx k = {l->fbuf, l->fx, l->fy, l->fz, l->rho, l->ux, l->uy,
-                       l->uz, (cp_r)l->omega_plus, (cp_r)l->omega_minus,
-                       (cp_r)l->body_force[0], (cp_r)l->body_force[1],
-                       (cp_r)l->body_force[2]};
+    const sweep_ctx k = sweep_ctx_of(l);
     odd_row cur, tmpl;
     const int tmpl_ok = l->ny >= 3 && l->nz >= 3;
     const size_t t = 1 + (size_t)l->ny; /* y = 1, z = 1 */
@@ -658,16 +669,12 @@ static inline __attribute__((always_inline)) void
 sweep_even_direct(cp_lbm *l, size_t c0, size_t c1, const int ff, const int sm,
                   const int co)
 {
-    const sweep_ctx k = {l->fbuf, l->fx, l->fy, l->fz, l->rho, l->ux, l->uy,
-                       l->uz, (cp_r)l->omega_plus, (cp_r)l->omega_minus,
-                       (cp_r)l->body_force[0], (cp_r)l->body_force[1],
-                       (cp_r)l->body_force[2]};
+    const sweep_ctx k = sweep_ctx_of(l);
     const size_t S = l->stride, L = CP_RV_LANES;
     cp_real *const fb = k.fb;
     for (size_t c = c0; c < c1; c += L) {
         const size_t n = c1 - c < L ? c1 - c : L;
-        const cp_vmask live =
-            n == L ? CP_VMASK_ALL : (cp_vmask)((1u << n) - 1u);
+        const cp_vmask live = live_lanes((int)n);
         cp_rv g[CP_Q];
         if (c + CP_PF_AHEAD < c1) {
 #define CP_X_PF(i, op, cx, cy, cz, w)                                          \

@@ -30,7 +30,7 @@ cp_collide_cell(cp_r g[CP_Q], const cp_r wp, const cp_r wm, const cp_r Fx,
 }
 
 /* A 64-byte vector of cells (GCC vector extension; 8 doubles or 16
- * floats): the odd step's direct form (lbm.c) collides whole vectors. */
+ * floats): the vector sweeps of lbm.c collide whole vectors. */
 typedef cp_real cp_rv __attribute__((vector_size(64)));
 #define CP_RV_LANES ((int)(sizeof(cp_rv) / sizeof(cp_real)))
 

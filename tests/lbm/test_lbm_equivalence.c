@@ -78,6 +78,16 @@ static void equivalence(const char *name, int nx, int ny, int nz, const int per[
     }
 }
 
+/* populations and all four moment arrays bitwise equal */
+static int same_state(const cp_lbm *a, const cp_lbm *b)
+{
+    int same = memcmp(a->fbuf, b->fbuf, CP_Q * a->stride * sizeof(cp_real)) == 0;
+    const cp_real *ma[4] = {a->rho, a->ux, a->uy, a->uz}, *mb[4] = {b->rho, b->ux, b->uy, b->uz};
+    for (int k = 0; k < 4; k++)
+        same = same && memcmp(ma[k], mb[k], a->ncells * sizeof(cp_real)) == 0;
+    return same;
+}
+
 static void threads_bitwise(const char *name, int nx, int ny, int nz, const int per[3],
                             cp_collision col, int ff)
 {
@@ -87,10 +97,7 @@ static void threads_bitwise(const char *name, int nx, int ny, int nz, const int 
     cp_lbm_run(a, 100, 1);
     omp_set_num_threads(2);
     cp_lbm_run(b, 100, 1);
-    int same = memcmp(a->fbuf, b->fbuf, CP_Q * a->stride * sizeof(cp_real)) == 0 &&
-               memcmp(a->ux, b->ux, a->ncells * sizeof(cp_real)) == 0 &&
-               memcmp(a->rho, b->rho, a->ncells * sizeof(cp_real)) == 0;
-    cp_check(same, "%s: populations and moments after 100 steps bitwise equal for 1 and 2 threads", name);
+    cp_check(same_state(a, b), "%s: populations and moments after 100 steps bitwise equal for 1 and 2 threads", name);
     cp_lbm_destroy(&a);
     cp_lbm_destroy(&b);
 }
@@ -101,7 +108,7 @@ static void threads_bitwise(const char *name, int nx, int ny, int nz, const int 
  * an odd and an even number of steps. Row lengths around the vector width
  * (8 lanes in double, 16 in float) exercise the edge and tail masks. */
 static void sweep_paths_bitwise(const char *name, int nx, int ny, int nz,
-                              const int per[3], cp_collision col, int ff)
+                                const int per[3], cp_collision col, int ff)
 {
     for (int nsteps = 5; nsteps <= 6; nsteps++) {
         cp_lbm *a = make(nx, ny, nz, per, col, 0.7, ff, 4242u);
@@ -113,11 +120,7 @@ static void sweep_paths_bitwise(const char *name, int nx, int ny, int nz,
         b->vec_sweeps = 0;
         cp_lbm_run(a, nsteps, 1);
         cp_lbm_run(b, nsteps, 1);
-        int same = memcmp(a->fbuf, b->fbuf, CP_Q * a->stride * sizeof(cp_real)) == 0;
-        cp_real *ma[4] = {a->rho, a->ux, a->uy, a->uz}, *mb[4] = {b->rho, b->ux, b->uy, b->uz};
-        for (int k = 0; k < 4; k++)
-            same = same && memcmp(ma[k], mb[k], a->ncells * sizeof(cp_real)) == 0;
-        cp_check(same, "%s, %d steps: vector and plain sweeps bitwise equal", name, nsteps);
+        cp_check(same_state(a, b), "%s, %d steps: vector and plain sweeps bitwise equal", name, nsteps);
         cp_lbm_destroy(&a);
         cp_lbm_destroy(&b);
     }
