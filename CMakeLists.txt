@@ -91,6 +91,10 @@ target_compile_definitions(bench PRIVATE
 # ---- driver (reads configs, writes files, links HDF5/FFTW/inih) -------------
 if(EXISTS ${CMAKE_SOURCE_DIR}/driver/CMakeLists.txt)
   add_subdirectory(driver)
+  # the whole-step cases (bench_step.c) build their scenes from the shipped
+  # scenario files with the driver's conversion
+  target_link_libraries(bench PRIVATE cpdriver)
+  target_compile_definitions(bench PRIVATE CP_SCENARIO_DIR="${CP_SCENARIO_DIR}")
 endif()
 
 # ---- tests -------------------------------------------------------------------

@@ -33,6 +33,15 @@ typedef struct cp_bench_case {
     double (*work_per_iter)(void *state);
     double (*bytes_per_work)(void *state);
     void (*teardown)(void *state);
+    /* Optional (NULL if unused). ratio_to: the name of another case that is
+     * this one's baseline: the harness then also times that case on the same
+     * size and threads, alternating one repetition of each, and prints the
+     * median of the per-pair rate ratios (this / baseline): a ratio that the
+     * machine's noise hits in both halves of a pair alike. report: one line
+     * of the case's own findings after the timing (e.g. phase shares),
+     * written into buf (n bytes). */
+    const char *ratio_to;
+    void (*report)(void *state, char *buf, size_t n);
     struct cp_bench_case *next; /* filled by the registry */
 } cp_bench_case;
 

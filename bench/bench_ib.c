@@ -207,18 +207,18 @@ static double ib_bytes(void *vs)
 
 static cp_bench_case bench_ib_spread_interp = {
     "ib_spread_interp", "IB set_positions + spread + interpolate (peskin4, 3 components)",
-    "bead", IB_SIZES, setup_si, ib_run, ib_work, ib_bytes, ib_teardown, NULL};
+    "bead", IB_SIZES, setup_si, ib_run, ib_work, ib_bytes, ib_teardown, NULL, NULL, NULL};
 static cp_bench_case bench_ib_spread = {
     "ib_spread", "IB set_positions + tiled spread (peskin4, 3 components)", "bead", IB_SIZES,
-    setup_s, ib_run, ib_work, ib_bytes, ib_teardown, NULL};
+    setup_s, ib_run, ib_work, ib_bytes, ib_teardown, NULL, NULL, NULL};
 static cp_bench_case bench_ib_interp = {
     "ib_interp", "IB interpolation, stencils bound (peskin4, 3 components)", "bead", IB_SIZES,
-    setup_i, ib_run, ib_work, ib_bytes, ib_teardown, NULL};
+    setup_i, ib_run, ib_work, ib_bytes, ib_teardown, NULL, NULL, NULL};
 static cp_bench_case bench_posts_phase = {
     "posts_phase",
     "posts phase: set_positions, interp u, forces, spread, advance (5-bead paper posts)",
     "bead", "40x40x10:5,128x128x128:1000", setup_posts, ib_run, ib_work, ib_bytes,
-    ib_teardown, NULL};
+    ib_teardown, NULL, NULL, NULL};
 
 
 CP_BENCH_REGISTER(bench_ib_spread_interp)

@@ -87,7 +87,7 @@ static void teardown(void *s)
         return setup_mode(sz, err, COL, MODE, MOMENTS);                        \
     }                                                                          \
     static cp_bench_case var = {NAME,  WHAT,  "FLUP", "40x40x10,256x128x128",  \
-                                setup_##var, run, work, bytes, teardown, NULL}; \
+                                setup_##var, run, work, bytes, teardown, NULL, NULL, NULL}; \
     CP_BENCH_REGISTER(var)
 #define LBM_CASE(var, NAME, WHAT, COL, MODE) LBM_CASE_K(var, NAME, WHAT, COL, MODE, 0)
 

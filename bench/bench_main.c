@@ -173,6 +173,64 @@ static double baseline_gbs(size_t n, int reps, double min_time)
     return bytes / t[reps / 2] / 1e9;
 }
 
+/* ---- a case against its baseline case, in pairs ------------------------------ */
+
+static cp_bench_case *find_case(const char *name)
+{
+    for (cp_bench_case *c = registry; c; c = c->next)
+        if (!strcmp(c->name, name)) return c;
+    return NULL;
+}
+
+/* Alternate one repetition of case c (state st, iters per repetition) and
+ * one of its baseline b on the same size and threads, reps times; print the
+ * median of the per-pair rate ratios c / b. Both repetitions of a pair see
+ * about the same machine, so the ratio is steadier than one of two medians
+ * taken minutes apart. Returns 0, or 1 when the baseline cannot be set up. */
+static int paired_ratio(cp_bench_case *c, void *st, long iters, cp_bench_case *b,
+                        const cp_bench_size *sz, const char *tok, int nt, int reps,
+                        double min_time)
+{
+    if (!b) {
+        fprintf(stderr, "bench: %s: its baseline case '%s' does not exist\n", c->name,
+                c->ratio_to);
+        return 1;
+    }
+    char err[256] = "";
+    void *bs = b->setup(sz, err);
+    if (!bs) {
+        fprintf(stderr, "bench: %s %s: setup failed: %s\n", b->name, tok, err);
+        return 1;
+    }
+    long biters = size_iters(b->run, bs, min_time);
+    double wc = c->work_per_iter(st), wb = b->work_per_iter(bs);
+    double ratio[64], rc[64], rb[64];
+    for (int r = 0; r < reps; r++) {
+        double tc, tb;
+        time_reps(c->run, st, iters, 1, &tc);
+        time_reps(b->run, bs, biters, 1, &tb);
+        rc[r] = wc / tc / 1e6;
+        rb[r] = wb / tb / 1e6;
+        ratio[r] = rc[r] / rb[r];
+    }
+    b->teardown(bs);
+    qsort(ratio, reps, sizeof *ratio, cmp_double);
+    qsort(rc, reps, sizeof *rc, cmp_double);
+    qsort(rb, reps, sizeof *rb, cmp_double);
+    const double med = ratio[reps / 2];
+    printf("    %s / %s, %d pairs: %.1f / %.1f M/s (medians), median ratio %.3f "
+           "(range %.3f-%.3f)\n",
+           c->name, b->name, reps, rc[reps / 2], rb[reps / 2], med, ratio[0], ratio[reps - 1]);
+    printf("{\"kernel\":\"%s\",\"baseline\":\"%s\",\"size\":\"%s\",\"threads\":%d,"
+           "\"precision\":\"%s\",\"pairs\":%d,\"mlups_median\":%.3f,"
+           "\"baseline_mlups_median\":%.3f,\"ratio_median\":%.4f,\"ratio_min\":%.4f,"
+           "\"ratio_max\":%.4f}\n",
+           c->name, b->name, tok, nt, CP_REAL_NAME, reps, rc[reps / 2], rb[reps / 2], med,
+           ratio[0], ratio[reps - 1]);
+    fflush(stdout);
+    return 0;
+}
+
 /* ---- command line ----------------------------------------------------------- */
 
 /* NXxNYxNZ[:ITEMS] (ITEMS: beads, species, ... for cases that use it) */
@@ -263,7 +321,9 @@ int main(int argc, char **argv)
         const char *szl = sizes ? sizes : c->sizes;
         char szbuf[512];
         snprintf(szbuf, sizeof szbuf, "%s", szl);
-        for (char *tok = strtok(szbuf, ","); tok; tok = strtok(NULL, ",")) {
+        /* strtok_r: a case's setup may use strtok itself (the scenario reader) */
+        char *ssave = NULL;
+        for (char *tok = strtok_r(szbuf, ",", &ssave); tok; tok = strtok_r(NULL, ",", &ssave)) {
             cp_bench_size sz = {0};
             if (!parse_size(tok, &sz, items)) {
                 fprintf(stderr, "bench: bad size '%s' (want NXxNYxNZ[:ITEMS])\n", tok);
@@ -295,12 +355,16 @@ int main(int argc, char **argv)
                 double med = work / t[reps / 2] / 1e6, mn = work / t[reps - 1] / 1e6,
                        mx = work / t[0] / 1e6;
                 double gbs = med * 1e6 * bpw / 1e9;
-                c->teardown(st);
                 double cells = (double)sz.nx * sz.ny * sz.nz;
                 double base = baseline_gbs((size_t)cells, reps, min_time);
                 double pct = 100.0 * gbs / base;
                 printf("  %-22s %-13s %3d %5s %10.1f %10.1f %8.1f %8.1f %7.1f\n", c->name, tok,
                        nt, c->unit, med, mn, gbs, base, pct);
+                if (c->report) {
+                    char rep[512] = "";
+                    c->report(st, rep, sizeof rep);
+                    printf("    %s: %s\n", c->name, rep);
+                }
                 printf("{\"kernel\":\"%s\",\"size\":\"%s\",\"items\":%ld,\"threads\":%d,"
                        "\"precision\":\"%s\",\"unit\":\"%s\",\"mlups_median\":%.3f,"
                        "\"mlups_min\":%.3f,\"mlups_max\":%.3f,\"reps\":%d,\"iters\":%ld,"
@@ -310,6 +374,15 @@ int main(int argc, char **argv)
                        c->name, tok, sz.nitems, nt, CP_REAL_NAME, c->unit, med, mn, mx, reps,
                        iters, bpw, gbs, base, pct, ftz, machine, CP_COMPILER, CP_BUILD_FLAGS);
                 fflush(stdout);
+                if (c->ratio_to) {
+                    int rc = paired_ratio(c, st, iters, find_case(c->ratio_to), &sz, tok, nt,
+                                          reps, min_time);
+                    if (rc) {
+                        c->teardown(st);
+                        return rc;
+                    }
+                }
+                c->teardown(st);
             }
         }
     }
