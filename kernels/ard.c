@@ -775,6 +775,14 @@ void cp_ard_step(cp_ard *a, const cp_real *ux, const cp_real *uy,
     }
 }
 
+void cp_ard_claim_next(const cp_ard *a)
+{
+    size_t r0, r1;
+    thread_rows(a->nrows, &r0, &r1);
+    cp_prefetch_row_ends((const cp_real *const *)a->c_next, a->nspecies, r0, r1,
+                         (size_t)a->ny, (size_t)a->nx);
+}
+
 void cp_ard_run(cp_ard *a, const cp_real *ux, const cp_real *uy,
                 const cp_real *uz, long nsteps)
 {

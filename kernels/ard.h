@@ -193,6 +193,12 @@ void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz);
 void cp_ard_set_force(cp_ard *a, const double body[3], cp_real *fx, cp_real *fy,
                       cp_real *fz, int clear_sources);
 
+/* Prefetch for writing (a hint) the next FTCS step's target rows at the
+ * ends of this thread's rows: they held C two steps ago and the
+ * neighbouring threads read them then (cp_lbm_claim_moments explains why).
+ * Every thread, no barrier, between the last cp_ard_step and the next. */
+void cp_ard_claim_next(const cp_ard *a);
+
 /* Total amount sum_c C_j,c (dx^3 = 1), summed in a fixed order. Serial. */
 double cp_ard_total(const cp_ard *a, int j);
 

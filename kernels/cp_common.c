@@ -59,6 +59,20 @@ void cp_team_rows(size_t n, size_t *r0, size_t *r1)
     *r1 = n * (size_t)(t + 1) / (size_t)nt;
 }
 
+void cp_prefetch_row_ends(const cp_real *const *arrays, int n, size_t r0, size_t r1,
+                          size_t span, size_t nx)
+{
+    if (r1 <= r0) return;
+    if (span > r1 - r0) span = r1 - r0;
+    const size_t a1 = r0 + span;                       /* first rows: [r0, a1)  */
+    const size_t b0 = r1 - span > a1 ? r1 - span : a1; /* last rows: [b0, r1)   */
+    const size_t line = 64 / sizeof(cp_real);
+    for (int k = 0; k < n; k++) {
+        for (size_t c = r0 * nx; c < a1 * nx; c += line) __builtin_prefetch(arrays[k] + c, 1, 3);
+        for (size_t c = b0 * nx; c < r1 * nx; c += line) __builtin_prefetch(arrays[k] + c, 1, 3);
+    }
+}
+
 void cp_team_barrier(void)
 {
 #ifdef _OPENMP

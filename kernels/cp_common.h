@@ -78,6 +78,13 @@ void cp_team_rows(size_t n, size_t *r0, size_t *r1);
 /* A barrier of the current team, a no-op outside a parallel region. */
 void cp_team_barrier(void);
 
+/* Prefetch for writing (a hint: no data changes) the lines of rows
+ * [r0, r0 + span) and [r1 - span, r1) of n arrays of rows of nx elements:
+ * the ends of a thread's rows, which its neighbours read, taken back before
+ * this thread rewrites them. */
+void cp_prefetch_row_ends(const cp_real *const *arrays, int n, size_t r0, size_t r1,
+                          size_t span, size_t nx);
+
 /* Flush subnormal results to zero and treat subnormal inputs as zero in the
  * calling thread (x86 MXCSR FTZ/DAZ; no-op elsewhere). This problem is nearly
  * quiescent, so non-equilibrium parts decay into the subnormal range where

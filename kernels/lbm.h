@@ -110,6 +110,15 @@ void cp_lbm_get_cell(const cp_lbm *l, size_t c, double g[CP_Q]);
  * Writes rho/u arrays. Serial-safe, work-shared like a sweep. */
 void cp_lbm_compute_moments(cp_lbm *l);
 
+/* Software prefetch for writing (no data changes) of the velocity lines in
+ * the first and last plane of this thread's rows (cp_team_rows), the lines
+ * that other threads read between sweeps (the FTCS's z-neighbours, the
+ * beads' interpolation) and so hold shared: without it the next sweep's
+ * moment stores wait for each line's invalidation in the other core
+ * (measured: perf/RESULTS.md, "Session 7"). Call it from every thread after
+ * those reads and well before the sweep; work-shared, no barrier. */
+void cp_lbm_claim_moments(const cp_lbm *l);
+
 /* Total mass sum_c rho_c of the current populations, summed in a fixed order
  * (bitwise independent of the thread count). */
 double cp_lbm_mass(const cp_lbm *l);

@@ -25,6 +25,15 @@ static double wtime(void)
 #endif
 }
 
+static int team_size(void)
+{
+#ifdef _OPENMP
+    return omp_get_num_threads();
+#else
+    return 1;
+#endif
+}
+
 /* Add t - *t0 to phase k (thread 0 only) and restart the clock at t: a phase
  * that ended at time t (which another thread may have taken). */
 static void tick_at(cp_coupled *s, int k, double t, double *t0)
@@ -125,6 +134,7 @@ cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
         if (enz[e].product >= 0) s->has_product[enz[e].product] = 1;
     }
     s->k_chem = p->k_chem;
+    s->prefetch_claim = 1;
     s->k_ib = p->k_ib;
     s->freeze_posts = p->freeze_posts;
     s->timing = p->timing;
@@ -389,6 +399,13 @@ static void step_n(cp_coupled *s, const long n)
     double t0 = s->timing ? wtime() : 0;
 
     /* 1-2. forces and reactions at time n */
+    /* the FTCS and the bead update of the last step read the other
+     * threads' boundary planes of u (and C): take those lines back for the
+     * sweep (and the FTCS) that rewrite them */
+    if (s->prefetch_claim && team_size() > 1) {
+        cp_lbm_claim_moments(l);
+        if (s->ard && do_chem) cp_ard_claim_next(s->ard);
+    }
     if (do_ib || do_chem || !s->force_valid) {
         /* the field = the constant body force + the buoyancy (one pass that
          * also resets it and clears the enzymes' source fields), then the IB

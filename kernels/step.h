@@ -115,6 +115,8 @@ typedef struct cp_coupled {
     double consumed[CP_ARD_MAX_SPECIES];
     double produced[CP_ARD_MAX_SPECIES];
     int force_valid;  /* the force field holds this step's forces         */
+    int prefetch_claim; /* 1 (default): cp_lbm_claim_moments at each step's
+                         start (a hint only: the same results either way) */
     cp_status status; /* first run-time failure (e.g. non-finite bead)    */
     cp_msg msg;
 } cp_coupled;
