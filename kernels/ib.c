@@ -106,7 +106,40 @@ stencil_one(cp_ib *ib, long b, const double *const pos[3],
     }
 }
 
-/* interpolate ncomp (1 or 3) fields at beads [all bound beads] */
+/* a * b + c, rounded once where the machine has FMA: written out so that
+ * the vector (x run) and scalar forms below round alike in every instance
+ * (with contraction left to the compiler, the two instances of one loop
+ * did not). */
+static inline double madd(double a, double b, double c)
+{
+#ifdef __FMA__
+    return __builtin_fma(a, b, c);
+#else
+    return a * b + c;
+#endif
+}
+
+/* The x run as one 4-double vector (AVX + FMA, double builds): lane i does
+ * exactly madd() of the scalar form, so both forms give the same bits. */
+#if defined(__AVX__) && defined(__FMA__) && !defined(CP_REAL_FLOAT)
+#include <immintrin.h>
+#define CP_IB_V4 1
+#else
+#define CP_IB_V4 0
+#endif
+
+/* 1 when the bead's S = 4 x cells are one run id[0] .. id[0] + 3 (no
+ * periodic wrap, no wall clamp): the inner loops then address the four
+ * cells as one contiguous vector. */
+static inline int x_run(const int32_t *id, const int S)
+{
+    return S == W4 && id[1] == id[0] + 1 && id[2] == id[0] + 2 && id[3] == id[0] + 3;
+}
+
+/* interpolate ncomp (1 or 3) fields at beads [all bound beads]. Each of the
+ * S x-lanes keeps its own sum over the S x S (y, z) rows, and the lanes are
+ * added at the end ((0 + 1) + (2 + 3)): the same order whether the four x
+ * cells are one run (one vector load and multiply-add per row) or not. */
 static inline __attribute__((always_inline)) void
 interp_one(const cp_ib *ib, long b, const cp_real *const *f, double *const *o,
            const int ncomp, const int S)
@@ -115,21 +148,49 @@ interp_one(const cp_ib *ib, long b, const cp_real *const *f, double *const *o,
     {
         const int32_t *id = ib->idx + b * SPB;
         const double *w = ib->w + b * SPB;
-        double acc[3] = {0.0, 0.0, 0.0};
+        const int run = x_run(id, S);
+        double acc[3][W4] = {{0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}};
+#if CP_IB_V4
+        if (run) {
+            const __m256d wx = _mm256_loadu_pd(w);
+            __m256d va[3] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
+            for (int k = 0; k < W4; k++) {
+                const size_t cz = (size_t)id[2 * W4 + k] * nxy + (size_t)id[0];
+                for (int j = 0; j < W4; j++) {
+                    const size_t c = cz + (size_t)id[W4 + j] * nx;
+                    const __m256d wv = _mm256_mul_pd(_mm256_set1_pd(w[2 * W4 + k] * w[W4 + j]), wx);
+                    for (int m = 0; m < ncomp; m++)
+                        va[m] = _mm256_fmadd_pd(wv, _mm256_loadu_pd(f[m] + c), va[m]);
+                }
+            }
+            for (int m = 0; m < ncomp; m++) {
+                _mm256_storeu_pd(acc[m], va[m]);
+                o[m][b] = (acc[m][0] + acc[m][1]) + (acc[m][2] + acc[m][3]);
+            }
+            return;
+        }
+#endif
         for (int k = 0; k < S; k++) {
             const size_t cz = (size_t)id[2 * W4 + k] * nxy;
             for (int j = 0; j < S; j++) {
                 const size_t cyz = cz + (size_t)id[W4 + j] * nx;
                 const double wyz = w[2 * W4 + k] * w[W4 + j];
+                double wv[W4];
+                for (int i = 0; i < W4; i++) wv[i] = wyz * w[i];
                 for (int m = 0; m < ncomp; m++) {
                     const cp_real *restrict fm = f[m];
-                    double s = 0.0;
-                    for (int i = 0; i < S; i++) s += w[i] * fm[cyz + id[i]];
-                    acc[m] += wyz * s;
+                    if (run) {
+                        const cp_real *restrict p = fm + cyz + (size_t)id[0];
+                        for (int i = 0; i < W4; i++) acc[m][i] = madd(wv[i], (double)p[i], acc[m][i]);
+                    } else {
+                        for (int i = 0; i < S; i++)
+                            acc[m][i] = madd(wv[i], (double)fm[cyz + id[i]], acc[m][i]);
+                    }
                 }
             }
         }
-        for (int m = 0; m < ncomp; m++) o[m][b] = acc[m];
+        for (int m = 0; m < ncomp; m++)
+            o[m][b] = (acc[m][0] + acc[m][1]) + (acc[m][2] + acc[m][3]);
     }
 }
 
@@ -170,6 +231,7 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
             any |= vb[m] != 0.0;
         }
         if (!any) continue; /* adds nothing (e.g. the rate of an uncoated bead) */
+        const int run = x_run(id, S);
         for (int k = 0; k < S; k++) {
             if (slab && ax == 2 && (id[2 * W4 + k] < lo || id[2 * W4 + k] >= hi)) continue;
             const size_t cz = (size_t)id[2 * W4 + k] * nxy;
@@ -180,9 +242,19 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
                 for (int m = 0; m < ncomp; m++) {
                     cp_real *restrict fm = f[m];
                     const double s = wyz * vb[m];
-                    for (int i = 0; i < S; i++) {
-                        const size_t c = cyz + (size_t)id[i];
-                        fm[c] = (cp_real)(fm[c] + w[i] * s);
+                    if (run) { /* the same additions, as one vector */
+                        cp_real *restrict p = fm + cyz + (size_t)id[0];
+#if CP_IB_V4
+                        _mm256_storeu_pd(p, _mm256_fmadd_pd(_mm256_loadu_pd(w), _mm256_set1_pd(s),
+                                                            _mm256_loadu_pd(p)));
+#else
+                        for (int i = 0; i < W4; i++) p[i] = (cp_real)madd(w[i], s, (double)p[i]);
+#endif
+                    } else {
+                        for (int i = 0; i < S; i++) {
+                            const size_t c = cyz + (size_t)id[i];
+                            fm[c] = (cp_real)madd(w[i], s, (double)fm[c]);
+                        }
                     }
                 }
             }

@@ -332,8 +332,87 @@ static void test_slab_path(const int n[3], const char *what)
     free_beads(&b);
 }
 
+/* The x-run fast path (four x cells as one vector, ib.c) against the
+ * general form: a bead whose x stencil is one run and the same bead moved
+ * by `shift` cells across the periodic x wrap (its cells 38, 39, 0, 1: the
+ * general form), with the field moved along, have the same weights and
+ * see the same values in the same lanes, so interpolation and spreading
+ * must agree bit for bit (tolerance 0: both forms round each lane's
+ * multiply-add once and add the lanes in the same order). 64 random
+ * fractional positions in x, y, z; every kernel. */
+static void test_x_run_path(void)
+{
+    const int n[3] = {40, 12, 10};
+    const size_t nc = (size_t)n[0] * n[1] * n[2];
+    const int shift = 10;
+    unsigned long long seed = 4242;
+    cp_real *u[3], *us[3], *g[3], *gs[3];
+    for (int a = 0; a < 3; a++) {
+        u[a] = malloc(nc * sizeof(cp_real));
+        us[a] = malloc(nc * sizeof(cp_real));
+        g[a] = malloc(nc * sizeof(cp_real));
+        gs[a] = malloc(nc * sizeof(cp_real));
+        for (size_t c = 0; c < nc; c++) u[a][c] = (cp_real)(urand(&seed) - 0.5);
+        /* us(x) = u(x + shift): a bead at X - shift in us sees what X sees in u */
+        for (size_t c = 0; c < nc; c++) {
+            size_t x = c % (size_t)n[0], r = c / (size_t)n[0];
+            us[a][c] = u[a][r * (size_t)n[0] + (x + shift) % (size_t)n[0]];
+        }
+    }
+    for (int k = 0; k < 3; k++) {
+        int interp_same = 1, spread_same = 1, runs = 0;
+        for (int t = 0; t < 64; t++) {
+            /* a fraction with few bits, so X and X - shift have the same one */
+            double fr[3];
+            for (int a = 0; a < 3; a++) fr[a] = floor(urand(&seed) * 64) / 64;
+            double x[2] = {shift + 0.5 + fr[0], 0.5 + fr[0]};
+            double y = 4 + fr[1], z = 4 + fr[2];
+            double F[3] = {urand(&seed) - 0.5, urand(&seed) - 0.5, urand(&seed) - 0.5};
+            double o[2][3];
+            for (int v = 0; v < 2; v++) {
+                cp_ib_params p;
+                cp_ib_params_default(&p);
+                p.nx = n[0]; p.ny = n[1]; p.nz = n[2];
+                p.periodic[0] = 1; p.periodic[1] = p.periodic[2] = 0;
+                p.kernel = (cp_ib_kernel)k;
+                p.max_beads = 1;
+                cp_ib *ib;
+                cp_msg m;
+                cp_ib_create(&ib, &p, &m);
+                cp_ib_set_positions(ib, 1, &x[v], &y, &z);
+                cp_real *const *fld = v == 0 ? u : us;
+                cp_ib_interp_vec(ib, fld[0], fld[1], fld[2], &o[v][0], &o[v][1], &o[v][2]);
+                cp_real *const *out = v == 0 ? g : gs;
+                for (int a = 0; a < 3; a++) memset(out[a], 0, nc * sizeof(cp_real));
+                cp_ib_spread_vec(ib, &F[0], &F[1], &F[2], out[0], out[1], out[2]);
+                cp_ib_destroy(&ib);
+            }
+            /* the bead at shift + 0.5 + fr has cells shift-1 .. shift+2 (one run) */
+            runs += k == CP_IB_PESKIN4;
+            interp_same &= memcmp(o[0], o[1], sizeof o[0]) == 0;
+            for (int a = 0; a < 3; a++)
+                for (size_t c = 0; c < nc; c++) {
+                    size_t x0 = c % (size_t)n[0], r = c / (size_t)n[0];
+                    spread_same &= memcmp(&gs[a][c], &g[a][r * (size_t)n[0] + (x0 + shift) % (size_t)n[0]],
+                                          sizeof(cp_real)) == 0;
+                }
+        }
+        cp_check(interp_same && spread_same,
+                 "%s: a bead and its copy across the periodic x wrap (x-run form vs the general "
+                 "form%s) interpolate and spread bitwise alike, 64 positions",
+                 cp_ib_kernel_name((cp_ib_kernel)k), runs ? "" : "; width < 4: one form");
+    }
+    for (int a = 0; a < 3; a++) {
+        free(u[a]);
+        free(us[a]);
+        free(g[a]);
+        free(gs[a]);
+    }
+}
+
 int main(void)
 {
+    test_x_run_path();
     test_moments();
     const int n1[3] = {40, 40, 10}, w1[3] = {0, 0, 0};
     const int n2[3] = {24, 20, 18}, p2[3] = {1, 1, 1};
