@@ -857,7 +857,11 @@ static void buoyancy_pass(cp_ard *a, const double *body, cp_real *fx, cp_real *f
     }
     for (size_t r = r0; r < r1; r++) {
         cp_real *restrict f = fz + r * nx;
-        if (body) {
+        if (body && !fx) { /* fx, fy kept (the caller resets them) */
+            const cp_real b2 = (cp_real)body[2];
+#pragma omp simd
+            for (int x = 0; x < nx; x++) f[x] = b2;
+        } else if (body) {
             cp_real *restrict gx = fx + r * nx, *restrict gy = fy + r * nx;
             const cp_real b0 = (cp_real)body[0], b1 = (cp_real)body[1], b2 = (cp_real)body[2];
 #pragma omp simd

@@ -186,7 +186,9 @@ void cp_ard_add_buoyancy(cp_ard *a, cp_real *fz);
  * same species order). The coupled step calls it before spreading the IB
  * forces on top, instead of zeroing three arrays and adding the buoyancy in
  * a second pass over fz. With no species it only sets the constant body
- * force. clear_sources = 1 also zeroes every source field (before the
+ * force. fx = fy = NULL: only fz is set (the coupled step then resets fx
+ * and fy where the last IB spread wrote, cp_ib_footprint_fill).
+ * clear_sources = 1 also zeroes every source field (before the
  * enzymes spread this step's rates): the same rows, no pass or barrier of its
  * own, after the pass's first barrier (a thread may still be reading them
  * when the others enter). Work-shared over rows, ends with a barrier: all threads or serial. */

@@ -54,6 +54,8 @@ struct cp_ib {
     int *bead_tile;    /* cap: tile of each bead, -1 if not finite           */
     int32_t *idx;      /* cap * SPB cell indices per axis                     */
     double *w;         /* cap * SPB weights                                   */
+    int32_t *fp_idx;   /* cap * SPB: the stencils of cp_ib_footprint_save     */
+    long fp_nb;        /* beads saved there                                   */
     cp_status status;  /* of the last set_positions (shared by the team)     */
     long slab_below;   /* below this many beads the team spreads by slabs    */
     int slab_axis;     /* 1 (y) or 2 (z, when nz > ny): the slabs' normal    */
@@ -412,6 +414,7 @@ void cp_ib_destroy(cp_ib **ibp)
     cp_free(ib->order);
     cp_free(ib->bead_tile);
     cp_free(ib->idx);
+    cp_free(ib->fp_idx);
     cp_free(ib->w);
     cp_free(ib);
     *ibp = NULL;
@@ -483,8 +486,9 @@ cp_status cp_ib_create(cp_ib **out, const cp_ib_params *p, cp_msg *msg)
     ib->bead_tile = cp_alloc(cap * sizeof(int));
     ib->idx = cp_alloc(cap * SPB * sizeof(int32_t));
     ib->w = cp_alloc(cap * SPB * sizeof(double));
+    ib->fp_idx = cp_alloc(cap * SPB * sizeof(int32_t));
     ok = ok && ib->tile_colour && ib->tile_start && ib->nonempty && ib->order &&
-         ib->bead_tile && ib->idx && ib->w;
+         ib->bead_tile && ib->idx && ib->w && ib->fp_idx;
     if (!ok) {
         cp_ib_destroy(&ib);
         return cp_fail(msg, CP_ERR_NOMEM,
@@ -583,6 +587,26 @@ cp_status cp_ib_bin(cp_ib *ib, long nb)
 }
 
 long cp_ib_nbeads(const cp_ib *ib) { return ib->nb; }
+
+void cp_ib_footprint_save(cp_ib *ib)
+{
+    memcpy(ib->fp_idx, ib->idx, (size_t)ib->nb * SPB * sizeof(int32_t));
+    ib->fp_nb = ib->nb;
+}
+
+void cp_ib_footprint_fill(const cp_ib *ib, cp_real *restrict f, cp_real value)
+{
+    const int S = ib->width;
+    const size_t nx = (size_t)ib->n[0], nxy = nx * (size_t)ib->n[1];
+    for (long b = 0; b < ib->fp_nb; b++) {
+        const int32_t *id = ib->fp_idx + b * SPB;
+        for (int k = 0; k < S; k++)
+            for (int j = 0; j < S; j++) {
+                const size_t cyz = (size_t)id[2 * W4 + k] * nxy + (size_t)id[W4 + j] * nx;
+                for (int i = 0; i < S; i++) f[cyz + (size_t)id[i]] = value;
+            }
+    }
+}
 
 void cp_ib_interp_scalar(const cp_ib *ib, const cp_real *restrict field,
                          double *restrict out)

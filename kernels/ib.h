@@ -121,6 +121,15 @@ void cp_ib_spread_vec_alone(const cp_ib *ib, const double *restrict vx,
                             cp_real *restrict fx, cp_real *restrict fy,
                             cp_real *restrict fz);
 
+/* The cells a spread of the current binding adds into, kept across a
+ * rebinding: cp_ib_footprint_save copies the bound beads' stencils (cell
+ * indices only); cp_ib_footprint_fill sets f[c] = value at every cell of
+ * the saved stencils (a superset of what the spread changed: beads with a
+ * zero value are skipped by the spread, not here). The coupled step resets
+ * fx, fy this way instead of rewriting them whole. One thread, no barrier. */
+void cp_ib_footprint_save(cp_ib *ib);
+void cp_ib_footprint_fill(const cp_ib *ib, cp_real *restrict f, cp_real value);
+
 /* out[b] = sum_c phi_b(c) field[c] for every bound bead b. Read-only on the
  * field; parallel over beads. */
 void cp_ib_interp_scalar(const cp_ib *ib, const cp_real *restrict field,

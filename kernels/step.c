@@ -410,15 +410,28 @@ static void step_n(cp_coupled *s, const long n)
         /* the field = the constant body force + the buoyancy (one pass that
          * also resets it and clears the enzymes' source fields), then the IB
          * forces spread on top */
-        if (s->ard) cp_ard_set_force(s->ard, l->body_force, l->fx, l->fy, l->fz, do_enz);
+        /* with few beads fx, fy hold the body force except where the last
+         * spread wrote: those cells are reset in the single below */
+        const int keep = alone && s->ard && s->footprint_valid;
+        if (s->ard)
+            cp_ard_set_force(s->ard, l->body_force, keep ? NULL : l->fx, keep ? NULL : l->fy,
+                             l->fz, do_enz);
         else zero_force(l);
         tick(s, CP_PHASE_BUOY, &t0);
         if (alone) {
 #pragma omp single
             {
                 if (do_ib || !s->force_valid) cp_posts_forces_alone(s->posts);
+                if (keep) {
+                    cp_ib_footprint_fill(s->ib, l->fx, (cp_real)l->body_force[0]);
+                    cp_ib_footprint_fill(s->ib, l->fy, (cp_real)l->body_force[1]);
+                }
                 cp_ib_spread_vec_alone(s->ib, s->posts->fx, s->posts->fy, s->posts->fz,
                                        l->fx, l->fy, l->fz);
+                if (s->ard) {
+                    cp_ib_footprint_save(s->ib);
+                    s->footprint_valid = 1;
+                }
                 s->t_split = s->timing ? wtime() : 0;
                 if (do_enz) enzymes(s, 0);
                 /* set here, before this single's barrier, so that no thread

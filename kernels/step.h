@@ -115,6 +115,10 @@ typedef struct cp_coupled {
     double consumed[CP_ARD_MAX_SPECIES];
     double produced[CP_ARD_MAX_SPECIES];
     int force_valid;  /* the force field holds this step's forces         */
+    int footprint_valid; /* few beads: fx, fy equal the body force except at
+                         the cells of the IB's saved footprint (the last
+                         spread); 0 at creation (and so after a restore):
+                         the first force pass rewrites them whole          */
     int prefetch_claim; /* 1 (default): cp_lbm_claim_moments at each step's
                          start (a hint only: the same results either way) */
     cp_status status; /* first run-time failure (e.g. non-finite bead)    */
