@@ -371,10 +371,11 @@ typedef struct {
     cp_r ms, mn, mb, mt;     /* face masks: south, north, bottom, top   */
 } row_nb;
 
-static inline row_nb row_neighbours(const cp_ard *a, size_t r)
+/* Row r = y + ny z (y and z passed in: the sweep knows them, and two
+ * integer divisions per row cost about a cycle per cell of a 40-cell row). */
+static inline row_nb row_neighbours(const cp_ard *a, size_t r, int y, int z)
 {
     const int ny = a->ny, nz = a->nz, nx = a->nx;
-    const int y = (int)(r % (size_t)ny), z = (int)(r / (size_t)ny);
     row_nb q;
     q.self = r * (size_t)nx;
     int ys = neighbour(y - 1, ny, a->periodic[1]);
@@ -730,12 +731,13 @@ void cp_ard_step(cp_ard *a, const cp_real *ux, const cp_real *uy,
             if (ra < r0) ra = r0;
             if (re > r1) re = r1;
             for (size_t r = ra; r < re; r++) {
-                const row_nb q = row_neighbours(a, r);
+                const size_t yr = r - z * ny; /* this row's y */
+                const row_nb q = row_neighbours(a, r, (int)yr, (int)z);
                 /* south fluxes are in the buffer when the row before (same
                  * plane, same block) was just done; bottom fluxes when the
                  * row one plane down was done by this thread in this block */
                 const int have_s = r > ra, have_b = r >= r0 + ny;
-                const size_t yo = (r % ny) - yb;
+                const size_t yo = yr - yb;
                 /* species inner: the velocity rows stay in L1 for the next */
                 for (int j = 0; j < a->nspecies; j++) {
                     const cp_r D = (cp_r)a->D[j];
