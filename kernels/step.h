@@ -5,7 +5,8 @@
  *  1. Force field (when IB or chemistry is due this step, else the previous
  *     field is kept): set to the lattice's constant body force (zero in
  *     most scenes) plus the buoyancy of C^n, in one pass (cp_ard_set_force;
- *     without species only the body force); then the posts' bead forces at
+ *     without species only the body force; with few beads only fz, and fx,
+ *     fy are reset at the cells of the last spread); then the posts' bead forces at
  *     r^n (stretching, bending with clamp, anchor, Morse bead-bead and
  *     bead-wall) spread on top with the delta kernel.
  *  2. Enzymes (when chemistry is due): C^n interpolated at every coated bead,
