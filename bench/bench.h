@@ -47,6 +47,9 @@ typedef struct cp_bench_case {
 
 void cp_bench_register(cp_bench_case *c);
 
+/* The harness's clock: monotonic wall seconds. */
+double cp_bench_now(void);
+
 #define CP_BENCH_REGISTER(var)                                                 \
     __attribute__((constructor)) static void cp_bench_reg_##var(void)          \
     {                                                                          \

@@ -42,7 +42,7 @@ void cp_bench_register(cp_bench_case *c)
     *p = c;
 }
 
-static double now(void)
+double cp_bench_now(void)
 {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
@@ -136,9 +136,9 @@ static long size_iters(run_fn fn, void *st, double min_time)
 {
     long iters = 2;
     for (;;) {
-        double t0 = now();
+        double t0 = cp_bench_now();
         fn(st, iters);
-        double dt = now() - t0;
+        double dt = cp_bench_now() - t0;
         if (dt >= 0.5 * min_time || iters > (1L << 40)) {
             long want = (long)ceil(iters * min_time / fmax(dt, 1e-9));
             want += want & 1; /* even: an AA case returns to natural order */
@@ -151,9 +151,9 @@ static long size_iters(run_fn fn, void *st, double min_time)
 static void time_reps(run_fn fn, void *st, long iters, int reps, double *sec_per_iter)
 {
     for (int r = 0; r < reps; r++) {
-        double t0 = now();
+        double t0 = cp_bench_now();
         fn(st, iters);
-        sec_per_iter[r] = (now() - t0) / iters;
+        sec_per_iter[r] = (cp_bench_now() - t0) / iters;
     }
 }
 

@@ -28,7 +28,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #ifndef CP_SCENARIO_DIR
 #define CP_SCENARIO_DIR "driver/scenarios"
@@ -87,19 +86,12 @@ static void *setup_fig8a(const cp_bench_size *sz, char *err)
     return setup_scene(sz, err, "fig8a.ini");
 }
 
-static double wall(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
 static void run(void *p, long iters)
 {
     step_state *st = p;
-    double t0 = wall();
+    double t0 = cp_bench_now();
     cp_coupled_run(st->sim.cpl, iters);
-    st->t_run += wall() - t0;
+    st->t_run += cp_bench_now() - t0;
 }
 
 static double work(void *p)

@@ -785,7 +785,6 @@ void cp_lbm_claim_moments(const cp_lbm *l)
 {
     size_t r0, r1;
     thread_rows(l, &r0, &r1);
-    if (r1 <= r0) return;
     const cp_real *const u[3] = {l->ux, l->uy, l->uz};
     cp_prefetch_row_ends(u, 3, r0, r1, (size_t)l->ny, (size_t)l->nx);
 }

@@ -134,7 +134,6 @@ cp_status cp_coupled_create(cp_coupled **out, const cp_coupled_params *p,
         if (enz[e].product >= 0) s->has_product[enz[e].product] = 1;
     }
     s->k_chem = p->k_chem;
-    s->prefetch_claim = 1;
     s->k_ib = p->k_ib;
     s->freeze_posts = p->freeze_posts;
     s->timing = p->timing;
@@ -402,7 +401,7 @@ static void step_n(cp_coupled *s, const long n)
     /* the FTCS and the bead update of the last step read the other
      * threads' boundary planes of u (and C): take those lines back for the
      * sweep (and the FTCS) that rewrite them */
-    if (s->prefetch_claim && team_size() > 1) {
+    if (team_size() > 1) { /* a hint only: the same results either way */
         cp_lbm_claim_moments(l);
         if (s->ard && do_chem) cp_ard_claim_next(s->ard);
     }

@@ -120,8 +120,6 @@ typedef struct cp_coupled {
                          the cells of the IB's saved footprint (the last
                          spread); 0 at creation (and so after a restore):
                          the first force pass rewrites them whole          */
-    int prefetch_claim; /* 1 (default): cp_lbm_claim_moments at each step's
-                         start (a hint only: the same results either way) */
     cp_status status; /* first run-time failure (e.g. non-finite bead)    */
     cp_msg msg;
 } cp_coupled;
