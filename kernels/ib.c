@@ -131,8 +131,9 @@ static inline double madd(double a, double b, double c)
 #endif
 
 /* 1 when the bead's S = 4 x cells are one run id[0] .. id[0] + 3 (no
- * periodic wrap, no wall clamp): the inner loops then address the four
- * cells as one contiguous vector. */
+ * periodic wrap, no wall clamp): with CP_IB_V4 the inner loops then take
+ * the four cells as one vector; otherwise every bead takes the general
+ * form, which gives the same bits. */
 static inline int x_run(const int32_t *id, const int S)
 {
     return S == W4 && id[1] == id[0] + 1 && id[2] == id[0] + 2 && id[3] == id[0] + 3;
@@ -150,10 +151,9 @@ interp_one(const cp_ib *ib, long b, const cp_real *const *f, double *const *o,
     {
         const int32_t *id = ib->idx + b * SPB;
         const double *w = ib->w + b * SPB;
-        const int run = x_run(id, S);
         double acc[3][W4] = {{0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}};
 #if CP_IB_V4
-        if (run) {
+        if (x_run(id, S)) {
             const __m256d wx = _mm256_loadu_pd(w);
             __m256d va[3] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
             for (int k = 0; k < W4; k++) {
@@ -181,13 +181,8 @@ interp_one(const cp_ib *ib, long b, const cp_real *const *f, double *const *o,
                 for (int i = 0; i < W4; i++) wv[i] = wyz * w[i];
                 for (int m = 0; m < ncomp; m++) {
                     const cp_real *restrict fm = f[m];
-                    if (run) {
-                        const cp_real *restrict p = fm + cyz + (size_t)id[0];
-                        for (int i = 0; i < W4; i++) acc[m][i] = madd(wv[i], (double)p[i], acc[m][i]);
-                    } else {
-                        for (int i = 0; i < S; i++)
-                            acc[m][i] = madd(wv[i], (double)fm[cyz + id[i]], acc[m][i]);
-                    }
+                    for (int i = 0; i < S; i++)
+                        acc[m][i] = madd(wv[i], (double)fm[cyz + id[i]], acc[m][i]);
                 }
             }
         }
@@ -233,7 +228,9 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
             any |= vb[m] != 0.0;
         }
         if (!any) continue; /* adds nothing (e.g. the rate of an uncoated bead) */
+#if CP_IB_V4
         const int run = x_run(id, S);
+#endif
         for (int k = 0; k < S; k++) {
             if (slab && ax == 2 && (id[2 * W4 + k] < lo || id[2 * W4 + k] >= hi)) continue;
             const size_t cz = (size_t)id[2 * W4 + k] * nxy;
@@ -244,19 +241,17 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
                 for (int m = 0; m < ncomp; m++) {
                     cp_real *restrict fm = f[m];
                     const double s = wyz * vb[m];
+#if CP_IB_V4
                     if (run) { /* the same additions, as one vector */
                         cp_real *restrict p = fm + cyz + (size_t)id[0];
-#if CP_IB_V4
                         _mm256_storeu_pd(p, _mm256_fmadd_pd(_mm256_loadu_pd(w), _mm256_set1_pd(s),
                                                             _mm256_loadu_pd(p)));
-#else
-                        for (int i = 0; i < W4; i++) p[i] = (cp_real)madd(w[i], s, (double)p[i]);
+                        continue;
+                    }
 #endif
-                    } else {
-                        for (int i = 0; i < S; i++) {
-                            const size_t c = cyz + (size_t)id[i];
-                            fm[c] = (cp_real)madd(w[i], s, (double)fm[c]);
-                        }
+                    for (int i = 0; i < S; i++) {
+                        const size_t c = cyz + (size_t)id[i];
+                        fm[c] = (cp_real)madd(w[i], s, (double)fm[c]);
                     }
                 }
             }
