@@ -44,6 +44,7 @@ static void resolve(const cp_posts_params *in, cp_posts_params *out)
     out->wall_eps = or_default(in->wall_eps, CP_POSTS_MORSE_EPS);
     out->wall_alpha = or_default(in->wall_alpha, CP_POSTS_MORSE_ALPHA);
     out->f_design = or_default(in->f_design, CP_POSTS_F_DESIGN);
+    out->skin = in->skin < 0 ? 0.0 : or_default(in->skin, CP_POSTS_SKIN);
 }
 
 /* Morse repulsion of the shifted branch U = eps (s - 1)^2, s = e^{alpha (r0
@@ -345,6 +346,11 @@ void cp_posts_destroy(cp_posts **psp)
     cp_free(ps->bead_cell);
     cp_free(ps->cell_nbr);
     cp_free(ps->cell_nnbr);
+    cp_free(ps->nl_start);
+    cp_free(ps->nl_j);
+    cp_free(ps->x_ref);
+    cp_free(ps->y_ref);
+    cp_free(ps->z_ref);
     cp_free(ps);
     *psp = NULL;
 }
@@ -378,9 +384,10 @@ cp_status cp_posts_create(cp_posts **out, const cp_posts_params *p, int nposts,
         ok = ok && *arrs[i];
     }
     ps->post_of = cp_alloc(nbs * sizeof(int));
-    /* cell list: cells at least the largest Morse range 2 a_max wide; an axis
-     * with fewer than 3 cells uses one (periodic neighbours would repeat) */
-    ps->rcut = 2.0 * amax;
+    /* cell list: cells at least the largest listed range 2 a_max + skin
+     * wide; an axis with fewer than 3 cells uses one (periodic neighbours
+     * would repeat) */
+    ps->rcut = 2.0 * amax + ps->par.skin;
     const int n[3] = {p->nx, p->ny, p->nz};
     size_t ncells = 1;
     for (int a = 0; a < 3; a++) {
@@ -396,8 +403,15 @@ cp_status cp_posts_create(cp_posts **out, const cp_posts_params *p, int nposts,
     ps->bead_cell = cp_alloc(nbs * sizeof(int));
     ps->cell_nbr = cp_alloc(ncells * 27 * sizeof(int));
     ps->cell_nnbr = cp_alloc(ncells * sizeof(int));
+    ps->nl_cap = (long)nbs * CP_POSTS_NL_PER_BEAD;
+    ps->nl_start = cp_alloc((nbs + 1) * sizeof(long));
+    ps->nl_j = cp_alloc((size_t)ps->nl_cap * sizeof(int));
+    ps->x_ref = cp_alloc(nbs * sizeof(double));
+    ps->y_ref = cp_alloc(nbs * sizeof(double));
+    ps->z_ref = cp_alloc(nbs * sizeof(double));
     ok = ok && ps->post_of && ps->cell_start && ps->cell_beads && ps->bead_cell &&
-         ps->cell_nbr && ps->cell_nnbr;
+         ps->cell_nbr && ps->cell_nnbr && ps->nl_start && ps->nl_j && ps->x_ref &&
+         ps->y_ref && ps->z_ref;
     if (!ok) {
         cp_posts_destroy(&ps);
         return cp_fail(msg, CP_ERR_NOMEM, "cannot allocate %ld beads", nb);
@@ -506,12 +520,148 @@ static void build_cells(cp_posts *ps)
     start[nc] = (int)ps->nbeads;
 }
 
-/* Steric forces on bead b (added to f[b]): every other bead within its
- * Morse range, found in the 27 neighbouring cells, and the walls. */
-static void bead_steric(cp_posts *ps, long b)
+/* Bead j is a steric partner of bead b (of post q, index ib in it): not b
+ * itself and not a bonded neighbour. */
+static inline int partner(const cp_posts *ps, long b, int q, long ib, long j)
+{
+    if (j == b) return 0;
+    if (ps->post_of[j] == q) {
+        const long dj = (j - ps->first[q]) - ib;
+        if (dj == 1 || dj == -1) return 0; /* bonded neighbours */
+    }
+    return 1;
+}
+
+/* Separation r_b - r_j (minimum image on periodic axes) and its square. */
+static inline double separation(const cp_posts *ps, const double rb[3], long j, double d[3])
 {
     const cp_posts_params *p = &ps->par;
     const int n[3] = {p->nx, p->ny, p->nz};
+    d[0] = rb[0] - ps->x[j];
+    d[1] = rb[1] - ps->y[j];
+    d[2] = rb[2] - ps->z[j];
+    for (int a = 0; a < 3; a++)
+        if (p->periodic[a]) d[a] -= n[a] * nearbyint(d[a] / n[a]);
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+}
+
+/* The Morse force of partner j on bead b (radius ab) added to F. */
+static inline void pair_force(const cp_posts *ps, const double rb[3], double ab, long j,
+                              double F[3])
+{
+    double d[3];
+    const double r0 = ab + ps->spec[ps->post_of[j]].a;
+    const double r2 = separation(ps, rb, j, d);
+    if (r2 >= r0 * r0 || r2 < 1e-24) return;
+    const double r = sqrt(r2);
+    const double fm = morse_force(r, r0, ps->par.morse_eps, ps->par.morse_alpha) / r;
+    F[0] += fm * d[0]; F[1] += fm * d[1]; F[2] += fm * d[2];
+}
+
+/* Wall forces on bead b (index ib in its post, radius ab) added to F:
+ * r0 = a from each wall face; bead 0 is exempt from the floor. */
+static inline void wall_force(const cp_posts *ps, const double rb[3], long ib, double ab,
+                              double F[3])
+{
+    const cp_posts_params *p = &ps->par;
+    const int n[3] = {p->nx, p->ny, p->nz};
+    for (int a = 0; a < 3; a++) {
+        if (p->periodic[a]) continue;
+        if (!(a == 2 && ib == 0)) F[a] += morse_force(rb[a], ab, p->wall_eps, p->wall_alpha);
+        F[a] -= morse_force(n[a] - rb[a], ab, p->wall_eps, p->wall_alpha);
+    }
+}
+
+/* Rebuild the neighbour list at the current positions (one thread): the
+ * cell list, then for every bead its partners closer than r0 + skin, sorted
+ * by index. Returns 0 if they do not fit nl_cap (the list stays invalid). */
+static int build_list(cp_posts *ps)
+{
+    const long nb = ps->nbeads;
+    const double skin = ps->par.skin;
+    build_cells(ps);
+    ps->nl_builds++;
+    ps->nl_nb = 0;
+    long k = 0;
+    for (long b = 0; b < nb; b++) {
+        const int q = ps->post_of[b];
+        const long ib = b - ps->first[q];
+        const double ab = ps->spec[q].a;
+        const double rb[3] = {ps->x[b], ps->y[b], ps->z[b]};
+        const int c = ps->bead_cell[b];
+        const int *nbr = ps->cell_nbr + 27 * (size_t)c;
+        ps->nl_start[b] = k;
+        for (int t = 0; t < ps->cell_nnbr[c]; t++) {
+            const int cn = nbr[t];
+            for (int m = ps->cell_start[cn]; m < ps->cell_start[cn + 1]; m++) {
+                const long j = ps->cell_beads[m];
+                if (!partner(ps, b, q, ib, j)) continue;
+                double d[3];
+                const double rl = ab + ps->spec[ps->post_of[j]].a + skin;
+                if (!(separation(ps, rb, j, d) < rl * rl)) continue;
+                if (k >= ps->nl_cap) return 0;
+                /* insert in increasing index (a bead has a few partners) */
+                long i = k++;
+                while (i > ps->nl_start[b] && ps->nl_j[i - 1] > j) {
+                    ps->nl_j[i] = ps->nl_j[i - 1];
+                    i--;
+                }
+                ps->nl_j[i] = (int)j;
+            }
+        }
+    }
+    ps->nl_start[nb] = k;
+    memcpy(ps->x_ref, ps->x, (size_t)nb * sizeof(double));
+    memcpy(ps->y_ref, ps->y, (size_t)nb * sizeof(double));
+    memcpy(ps->z_ref, ps->z, (size_t)nb * sizeof(double));
+    ps->nl_nb = nb;
+    return 1;
+}
+
+/* The list still holds every pair closer than r0: built for these beads and
+ * no bead has moved skin/2 since (then no pair can have closed a gap of
+ * skin). A non-finite position fails the test. */
+static int list_valid(const cp_posts *ps)
+{
+    const long nb = ps->nbeads;
+    if (ps->nl_nb != nb || nb == 0) return 0;
+    const double h = 0.5 * ps->par.skin, lim = h * h;
+    int ok = 1;
+    for (long b = 0; b < nb; b++) {
+        const double dx = ps->x[b] - ps->x_ref[b], dy = ps->y[b] - ps->y_ref[b],
+                     dz = ps->z[b] - ps->z_ref[b];
+        ok &= dx * dx + dy * dy + dz * dz <= lim;
+    }
+    return ok;
+}
+
+/* Bring the neighbour list up to date (one thread); sets nl_ok. */
+static void update_list(cp_posts *ps)
+{
+    ps->nl_ok = list_valid(ps) || build_list(ps);
+}
+
+/* Steric forces on bead b (added to f[b]): its listed partners within their
+ * Morse range, in increasing index, and the walls. */
+static void bead_steric(cp_posts *ps, long b)
+{
+    const int q = ps->post_of[b];
+    const long ib = b - ps->first[q];
+    const double ab = ps->spec[q].a;
+    const double rb[3] = {ps->x[b], ps->y[b], ps->z[b]};
+    double F[3] = {0.0, 0.0, 0.0};
+    for (long k = ps->nl_start[b]; k < ps->nl_start[b + 1]; k++)
+        pair_force(ps, rb, ab, ps->nl_j[k], F);
+    wall_force(ps, rb, ib, ab, F);
+    ps->fx[b] += F[0];
+    ps->fy[b] += F[1];
+    ps->fz[b] += F[2];
+}
+
+/* The same from the cell list (a list that did not fit): every partner in
+ * the 27 neighbouring cells, in cell order. */
+static void bead_steric_cells(cp_posts *ps, long b)
+{
     const int q = ps->post_of[b];
     const long ib = b - ps->first[q];
     const double ab = ps->spec[q].a;
@@ -521,31 +671,12 @@ static void bead_steric(cp_posts *ps, long b)
     const int *nbr = ps->cell_nbr + 27 * (size_t)c;
     for (int t = 0; t < ps->cell_nnbr[c]; t++) {
         const int cn = nbr[t];
-        for (int k = ps->cell_start[cn]; k < ps->cell_start[cn + 1]; k++) {
-            const long j = ps->cell_beads[k];
-            if (j == b) continue;
-            const int qj = ps->post_of[j];
-            if (qj == q) {
-                const long dj = (j - ps->first[q]) - ib;
-                if (dj == 1 || dj == -1) continue; /* bonded neighbours */
-            }
-            double d[3] = {rb[0] - ps->x[j], rb[1] - ps->y[j], rb[2] - ps->z[j]};
-            for (int a = 0; a < 3; a++)
-                if (p->periodic[a]) d[a] -= n[a] * nearbyint(d[a] / n[a]);
-            const double r0 = ab + ps->spec[qj].a;
-            const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if (r2 >= r0 * r0 || r2 < 1e-24) continue;
-            const double r = sqrt(r2);
-            const double fm = morse_force(r, r0, p->morse_eps, p->morse_alpha) / r;
-            F[0] += fm * d[0]; F[1] += fm * d[1]; F[2] += fm * d[2];
+        for (int m = ps->cell_start[cn]; m < ps->cell_start[cn + 1]; m++) {
+            const long j = ps->cell_beads[m];
+            if (partner(ps, b, q, ib, j)) pair_force(ps, rb, ab, j, F);
         }
     }
-    /* walls: r0 = a from each wall face; bead 0 is exempt from the floor */
-    for (int a = 0; a < 3; a++) {
-        if (p->periodic[a]) continue;
-        if (!(a == 2 && ib == 0)) F[a] += morse_force(rb[a], ab, p->wall_eps, p->wall_alpha);
-        F[a] -= morse_force(n[a] - rb[a], ab, p->wall_eps, p->wall_alpha);
-    }
+    wall_force(ps, rb, ib, ab, F);
     ps->fx[b] += F[0];
     ps->fy[b] += F[1];
     ps->fz[b] += F[2];
@@ -555,14 +686,19 @@ void cp_posts_forces(cp_posts *ps)
 {
     const int np = ps->nposts;
     const long nb = ps->nbeads;
-    /* nowait: the cell list reads only positions; the single's barrier
-     * then also ends every thread's elastic share */
+    /* nowait: the neighbour list reads only positions; the single's
+     * barrier then also ends every thread's elastic share */
 #pragma omp for schedule(static) nowait
     for (int q = 0; q < np; q++) post_elastic(ps, q);
 #pragma omp single
-    build_cells(ps);
+    update_list(ps);
+    if (ps->nl_ok) {
 #pragma omp for schedule(static)
-    for (long b = 0; b < nb; b++) bead_steric(ps, b);
+        for (long b = 0; b < nb; b++) bead_steric(ps, b);
+    } else {
+#pragma omp for schedule(static)
+        for (long b = 0; b < nb; b++) bead_steric_cells(ps, b);
+    }
 }
 
 /* One thread, no barrier: each bead gets the same sums in the same order as
@@ -570,8 +706,11 @@ void cp_posts_forces(cp_posts *ps)
 void cp_posts_forces_alone(cp_posts *ps)
 {
     for (int q = 0; q < ps->nposts; q++) post_elastic(ps, q);
-    build_cells(ps);
-    for (long b = 0; b < ps->nbeads; b++) bead_steric(ps, b);
+    update_list(ps);
+    for (long b = 0; b < ps->nbeads; b++) {
+        if (ps->nl_ok) bead_steric(ps, b);
+        else bead_steric_cells(ps, b);
+    }
 }
 
 /* r += dt (u + M F) for bead b */

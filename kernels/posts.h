@@ -8,7 +8,7 @@
  * tangent at the base. Steric repulsion is the repulsive branch of a Morse
  * potential, U = eps (1 - exp(alpha (r0 - r)))^2 for r < r0: bead-bead
  * (beads of different posts, and beads of one post two or more bonds apart)
- * with r0 = 2a, found with a cell list; bead-wall with r0 = a on each wall
+ * with r0 = 2a, found with a neighbour list; bead-wall with r0 = a on each wall
  * of each axis that has walls. Bead 0 is exempt from the floor: it sits at
  * d (the paper: d = dx < a) where the anchor, not the wall, holds it.
  * kernels/POSTS.md gives the default constants and why they are safe.
@@ -65,6 +65,11 @@ typedef struct {
     int use_mobility;       /* 1: add dt M F to the fluid velocity          */
     int no_fluid;           /* 1: overdamped beads without fluid (tests):
                                the stability check then uses M alone        */
+    double skin;            /* steric neighbour list: pairs within r0 + skin
+                               are listed; rebuilt once a bead has moved
+                               skin/2 (0: default CP_POSTS_SKIN; < 0: no
+                               skin, rebuilt whenever a bead moved). The
+                               forces do not depend on it (cp_posts_forces) */
 } cp_posts_params;
 
 /* Defaults (see POSTS.md for the reasoning). */
@@ -73,6 +78,14 @@ typedef struct {
 #define CP_POSTS_MORSE_EPS 0.02  /* Morse depth (bead-bead and wall)      */
 #define CP_POSTS_MORSE_ALPHA 2.0 /* Morse steepness, 1/length             */
 #define CP_POSTS_F_DESIGN 0.02   /* 2x the largest drag of a paper scene  */
+/* Neighbour-list skin (lattice units). The paper's beads move ~1e-4 dx per
+ * step, so a rebuild comes every few thousand steps; a wider skin lists more
+ * pairs that are then rejected every step (POSTS.md, "Neighbour list"). */
+#define CP_POSTS_SKIN 0.5
+/* Neighbour-list capacity per bead on average; a build that needs more
+ * falls back to the cell walk for that evaluation (same forces up to the
+ * order of additions). */
+#define CP_POSTS_NL_PER_BEAD 32
 /* Overdamped explicit update r += dt M F (no fluid, or the mobility term):
  * stable for lambda M dt < 2 (lambda the largest eigenvalue of the
  * stiffness); we refuse above half of that. */
@@ -120,7 +133,18 @@ typedef struct cp_posts {
     int *cell_nbr;          /* ncells x 27: the cells a bead of cell c
                                searches, in search order (fixed at create) */
     int *cell_nnbr;         /* ncells: how many of those 27 are used       */
-    double rcut;            /* 2 a_max                                     */
+    double rcut;            /* 2 a_max + skin: the cell width's lower bound */
+    /* steric neighbour list (Verlet list with a skin; cp_posts_forces):
+     * bead b's candidates are nl_j[nl_start[b] .. nl_start[b+1]), in
+     * increasing bead index: every pair (bonded neighbours excluded) that
+     * was closer than r0 + skin at the positions x_ref of the last build */
+    long *nl_start;         /* nbeads + 1                                  */
+    int *nl_j;              /* nl_cap                                      */
+    long nl_cap;
+    long nl_nb;             /* beads of the last build (0: none valid)     */
+    double *x_ref, *y_ref, *z_ref; /* positions at the last build         */
+    long nl_builds;         /* builds so far (diagnostic, tests)           */
+    int nl_ok;              /* the last build fitted; 0: cell walk instead */
     cp_posts_stability stab;
 } cp_posts;
 
@@ -143,7 +167,14 @@ void cp_posts_destroy(cp_posts **ps);
 
 /* All bead forces at the current positions into ps->fx/fy/fz: stretching,
  * bending (with clamp), anchor, bead-bead and bead-wall Morse. These are the
- * forces the posts exert on the fluid. Work-shared, ends with a barrier. */
+ * forces the posts exert on the fluid. Work-shared, ends with a barrier.
+ * Bead-bead pairs come from the neighbour list, rebuilt (cell list, one
+ * thread) when a bead has moved more than skin/2 since the last build, the
+ * bead count changed, or never built; each bead sums its pairs in increasing
+ * partner index, so the forces are the same whenever the list was built
+ * (and for any skin), and for any thread count. (A build that overflows the
+ * list's capacity, a pile-up of beads, falls back to the cell walk for that
+ * evaluation: the same pairs, added in cell order.) */
 void cp_posts_forces(cp_posts *ps);
 
 /* Advance: r += dt (u + M F) with u = ps->ux/uy/uz (the caller interpolates

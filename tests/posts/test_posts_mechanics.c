@@ -2,7 +2,7 @@
  * internal forces sum to zero, overdamped relaxation to the static deflection
  * of a clamped discrete beam (against the directly solved linear problem and
  * against Euler-Bernoulli), release from a bent shape, monotone energy,
- * thread independence and the cell list, and bad input. */
+ * thread independence, the cell list and the neighbour list, and bad input. */
 #include "posts.h"
 #include "cp_test.h"
 
@@ -335,6 +335,85 @@ static void test_many(void)
     free(f1);
 }
 
+/* ---- the neighbour list: forces independent of its skin and rebuilds ---- */
+/* Four copies of one scene move through the same random displacements: the
+ * default skin, no skin (rebuilt at every move: exactly the pairs of the
+ * moment), a wide skin, and a list too small to fit (the cell-walk
+ * fallback). The first three must give the same forces bit for bit (each
+ * bead sums its partners in increasing index, so only a missed pair could
+ * differ); the fallback adds the same pairs in cell order, so it agrees to
+ * round-off: tol 1e-12 of the largest force (a handful of additions). */
+static void test_neighbour_list(void)
+{
+    cp_posts_params p;
+    cp_posts_params_default(&p);
+    p.nx = 60; p.ny = 54; p.nz = 10;
+    p.periodic[1] = 1;
+    const int np = 300;
+    cp_post_spec *s = malloc(np * sizeof *s);
+    for (int q = 0; q < np; q++) {
+        cp_post_spec_default(&s[q]);
+        s[q].x0 = 2.0 + 2.9 * (q % 20);
+        s[q].y0 = 1.0 + 3.6 * (q / 20);
+    }
+    const double skins[4] = {0.0, -1.0, 2.0, 0.0};
+    cp_posts *ps[4];
+    cp_msg m;
+    for (int v = 0; v < 4; v++) {
+        p.skin = skins[v];
+        if (!cp_check_ok(cp_posts_create(&ps[v], &p, np, s, &m), &m, "create 300 posts")) {
+            for (int u = 0; u < v; u++) cp_posts_destroy(&ps[u]);
+            free(s);
+            return;
+        }
+    }
+    ps[3]->nl_cap = ps[3]->nbeads / 4; /* cannot fit: the fallback every time */
+    const long nb = ps[0]->nbeads;
+    unsigned long long r = 77;
+    /* bend the posts so that neighbours touch, as in test_many */
+    for (long b = 0; b < nb; b++) {
+        int i = (int)(b - ps[0]->first[ps[0]->post_of[b]]);
+        double dx = 0.3 * i * (urand(&r) - 0.5), dy = 0.6 * i * (urand(&r) - 0.5);
+        for (int v = 0; v < 4; v++) { ps[v]->x[b] += dx; ps[v]->y[b] += dy; }
+    }
+    const int moves = 120;
+    int same = 1;
+    double err = 0, fmx = 0;
+    long pairs_in_range = 0;
+    for (int k = 0; k < moves; k++) {
+        for (int v = 0; v < 4; v++) cp_posts_forces_alone(ps[v]);
+        for (int a = 0; a < 3; a++) {
+            const double *f0 = force(ps[0], a);
+            same &= memcmp(f0, force(ps[1], a), nb * sizeof(double)) == 0;
+            same &= memcmp(f0, force(ps[2], a), nb * sizeof(double)) == 0;
+            for (long b = 0; b < nb; b++) {
+                err = fmax(err, fabs(force(ps[3], a)[b] - f0[b]));
+                fmx = fmax(fmx, fabs(f0[b]));
+            }
+        }
+        /* every bead takes a random step of up to 0.05 per axis */
+        for (long b = 0; b < nb; b++)
+            for (int a = 0; a < 3; a++) {
+                double d = 0.1 * (urand(&r) - 0.5);
+                for (int v = 0; v < 4; v++) coord(ps[v], a)[b] += d;
+            }
+    }
+    for (long b = 0; b < nb; b++)
+        for (long k = ps[1]->nl_start[b]; k < ps[1]->nl_start[b + 1]; k++) pairs_in_range++;
+    cp_check(same, "%d moves of %ld beads: forces with the default skin %.2g, no skin and "
+             "skin 2 bitwise identical", moves, nb, CP_POSTS_SKIN);
+    cp_check(pairs_in_range > 50, "the scene has steric contacts (%ld listed pairs without skin)",
+             pairs_in_range);
+    cp_check(ps[0]->nl_builds > 1 && ps[0]->nl_builds < moves / 2,
+             "default skin: %ld list builds in %d moves (rebuilt, and reused)",
+             ps[0]->nl_builds, moves);
+    cp_check(ps[3]->nl_ok == 0 && err <= 1e-12 * fmx,
+             "a list over its capacity falls back to the cell walk: max |dF| %.2e "
+             "(max |F| %.2e, tol 1e-12 relative)", err, fmx);
+    for (int v = 0; v < 4; v++) cp_posts_destroy(&ps[v]);
+    free(s);
+}
+
 /* ---- bad input ----------------------------------------------------------- */
 static void test_errors(void)
 {
@@ -410,6 +489,7 @@ int main(void)
     test_euler_bernoulli();
     test_release();
     test_many();
+    test_neighbour_list();
     test_errors();
     return cp_test_finish();
 }
