@@ -69,6 +69,10 @@ file(GLOB CP_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.c)
 add_library(cpkernels STATIC ${CP_KERNEL_SOURCES})
 target_include_directories(cpkernels PUBLIC ${CMAKE_SOURCE_DIR}/kernels)
 target_link_libraries(cpkernels PUBLIC OpenMP::OpenMP_C m)
+# The kernels never read errno: without it sqrt is one instruction (no call
+# path for negative arguments) and can be vectorised. sqrt is correctly
+# rounded either way, so results do not change.
+target_compile_options(cpkernels PRIVATE -fno-math-errno)
 # The sweeps copy rows of 40-64 values into an L1 buffer; as memcpy calls those
 # short copies cost more than the collision (measured: 17 % of a sweep).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/kernels/lbm.c PROPERTIES

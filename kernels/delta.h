@@ -35,6 +35,19 @@
  * (each adds it to a number >= 1). */
 static inline double cp_delta_pos(double v) { return v > 0.0 ? v : 0.0; }
 
+/* a * b + c, rounded once where the machine has FMA. The peskin4 stencil
+ * below writes its multiply-adds out with it, so that ib.c's 4-bead vector
+ * form can repeat them exactly (with contraction left to the compiler the
+ * scalar form's rounding would be whatever it chose). */
+static inline double cp_delta_madd(double a, double b, double c)
+{
+#ifdef __FMA__
+    return __builtin_fma(a, b, c);
+#else
+    return a * b + c;
+#endif
+}
+
 static inline double cp_delta_peskin4(double r)
 {
     r = fabs(r);
@@ -77,7 +90,7 @@ static inline int cp_delta_stencil(double (*phi)(double), int S, double X,
                                    int n, int periodic, int *idx, double *w)
 {
     if (periodic) {
-        X -= n * floor(X / n);
+        X = cp_delta_madd(-(double)n, floor(X / n), X);
         if (X >= n) X -= n; /* round-off of the line above */
     } else {
         X = X < 0.0 ? 0.0 : (X > n ? (double)n : X);
@@ -93,11 +106,12 @@ static inline int cp_delta_stencil(double (*phi)(double), int S, double X,
     const int shared = phi == cp_delta_peskin4 && S == 4;
     if (shared) {
         const double t = X - (double)i0 - 1.5;
-        const double q = sqrt(cp_delta_pos(1.0 + 4.0 * t - 4.0 * t * t));
-        w4[0] = 0.125 * (3.0 - 2.0 * t - q);
-        w4[1] = 0.125 * (3.0 - 2.0 * t + q);
-        w4[2] = 0.125 * (1.0 + 2.0 * t + q);
-        w4[3] = 0.125 * (1.0 + 2.0 * t - q);
+        const double q = sqrt(cp_delta_pos(cp_delta_madd(-4.0 * t, t, cp_delta_madd(4.0, t, 1.0))));
+        const double lo = cp_delta_madd(-2.0, t, 3.0), hi = cp_delta_madd(2.0, t, 1.0);
+        w4[0] = 0.125 * (lo - q);
+        w4[1] = 0.125 * (lo + q);
+        w4[2] = 0.125 * (hi + q);
+        w4[3] = 0.125 * (hi - q);
     }
     for (int k = 0; k < S; k++) {
         int i = i0 + k;

@@ -70,42 +70,45 @@ struct cp_ib {
  * points). Both visit the same beads with the same arithmetic, so the
  * results are the same bit for bit. */
 
+/* The tile of the cell that holds bead b's (wrapped or clamped) position on
+ * every axis: the support reaches at most S/2 + 1 cells beyond it, less
+ * than a tile width. The position must be finite. */
+static inline int bead_tile_of(const cp_ib *ib, long b, const double *const pos[3])
+{
+    int cell[3];
+    for (int a = 0; a < 3; a++) {
+        double Xw = pos[a][b];
+        if (ib->periodic[a]) Xw -= ib->n[a] * floor(Xw / ib->n[a]);
+        int c = (int)floor(Xw);
+        if (c < 0) c = 0;
+        if (c >= ib->n[a]) c = ib->n[a] - 1;
+        cell[a] = ib->tile_of_cell[a][c];
+    }
+    return cell[0] + ib->ntiles[0] * (cell[1] + ib->ntiles[1] * cell[2]);
+}
+
 static inline __attribute__((always_inline)) void
 stencil_one(cp_ib *ib, long b, const double *const pos[3],
             double (*phi)(double), const int S)
 {
-    {
-        int32_t *ib_idx = ib->idx + b * SPB;
-        double *ib_w = ib->w + b * SPB;
-        int cell[3], ok = 1;
-        for (int a = 0; a < 3; a++) {
-            double X = pos[a][b];
-            if (!isfinite(X)) { ok = 0; break; }
-            int id[W4];
-            double wk[W4];
-            cp_delta_stencil(phi, S, X, ib->n[a], ib->periodic[a], id, wk);
-            for (int k = 0; k < W4; k++) {
-                ib_idx[a * W4 + k] = k < S ? id[k] : id[0];
-                ib_w[a * W4 + k] = k < S ? wk[k] : 0.0;
-            }
-            /* the tile is that of the cell holding the (wrapped or clamped)
-             * position; the support reaches at most S/2 + 1 cells beyond
-             * it, less than a tile width */
-            double Xw = X;
-            if (ib->periodic[a]) Xw -= ib->n[a] * floor(Xw / ib->n[a]);
-            int c = (int)floor(Xw);
-            if (c < 0) c = 0;
-            if (c >= ib->n[a]) c = ib->n[a] - 1;
-            cell[a] = ib->tile_of_cell[a][c];
-        }
-        if (!ok) {
+    int32_t *ib_idx = ib->idx + b * SPB;
+    double *ib_w = ib->w + b * SPB;
+    for (int a = 0; a < 3; a++) {
+        double X = pos[a][b];
+        if (!isfinite(X)) {
             for (int k = 0; k < SPB; k++) { ib_idx[k] = 0; ib_w[k] = 0.0; }
             ib->bead_tile[b] = -1;
-        } else {
-            ib->bead_tile[b] =
-                cell[0] + ib->ntiles[0] * (cell[1] + ib->ntiles[1] * cell[2]);
+            return;
+        }
+        int id[W4];
+        double wk[W4];
+        cp_delta_stencil(phi, S, X, ib->n[a], ib->periodic[a], id, wk);
+        for (int k = 0; k < W4; k++) {
+            ib_idx[a * W4 + k] = k < S ? id[k] : id[0];
+            ib_w[a * W4 + k] = k < S ? wk[k] : 0.0;
         }
     }
+    ib->bead_tile[b] = bead_tile_of(ib, b, pos);
 }
 
 /* a * b + c, rounded once where the machine has FMA: written out so that
@@ -137,6 +140,82 @@ static inline double madd(double a, double b, double c)
 static inline int x_run(const int32_t *id, const int S)
 {
     return S == W4 && id[1] == id[0] + 1 && id[2] == id[0] + 2 && id[3] == id[0] + 3;
+}
+
+#if CP_IB_V4
+/* peskin4 stencils of beads b .. b + 3 at once, one bead per vector lane:
+ * the operations of cp_delta_stencil's shared-root form (delta.h spells
+ * out its multiply-adds for this), so a lane gives the bits the scalar form
+ * would. Lanes whose support leaves the grid on some axis (a wall cut, a
+ * periodic wrap) or whose position is not finite are redone by stencil_one. */
+static void stencil4_peskin4(cp_ib *ib, long b, const double *const pos[3])
+{
+    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0),
+                  half = _mm256_set1_pd(0.5), two = _mm256_set1_pd(2.0),
+                  c15 = _mm256_set1_pd(1.5), eighth = _mm256_set1_pd(0.125);
+    int redo = 0;
+    int32_t i0[3][4];
+    for (int a = 0; a < 3; a++) {
+        const double n = ib->n[a];
+        const __m256d nv = _mm256_set1_pd(n);
+        __m256d X = _mm256_loadu_pd(pos[a] + b);
+        /* x - x is 0 for finite x, NaN otherwise */
+        redo |= ~_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(X, X), zero, _CMP_EQ_OQ));
+        if (ib->periodic[a]) {
+            X = _mm256_fmadd_pd(_mm256_set1_pd(-n), _mm256_floor_pd(_mm256_div_pd(X, nv)), X);
+            X = _mm256_sub_pd(X, _mm256_and_pd(_mm256_cmp_pd(X, nv, _CMP_GE_OQ), nv));
+        } else {
+            X = _mm256_min_pd(_mm256_max_pd(X, zero), nv);
+        }
+        const __m256d f = _mm256_floor_pd(_mm256_sub_pd(_mm256_add_pd(X, half), two));
+        /* the four cells i0 .. i0 + 3 all inside [0, n) */
+        redo |= ~_mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(f, zero, _CMP_GE_OQ),
+                                                  _mm256_cmp_pd(f, _mm256_set1_pd(n - 4.0),
+                                                                _CMP_LE_OQ)));
+        _mm_storeu_si128((__m128i *)i0[a], _mm256_cvttpd_epi32(f));
+        const __m256d t = _mm256_sub_pd(_mm256_sub_pd(X, f), c15);
+        const __m256d arg = _mm256_fmadd_pd(_mm256_mul_pd(_mm256_set1_pd(-4.0), t), t,
+                                            _mm256_fmadd_pd(_mm256_set1_pd(4.0), t, one));
+        /* max(arg, 0) takes 0 for a NaN or a -0 argument, as cp_delta_pos */
+        const __m256d q = _mm256_sqrt_pd(_mm256_max_pd(arg, zero));
+        const __m256d lo = _mm256_fmadd_pd(_mm256_set1_pd(-2.0), t, _mm256_set1_pd(3.0));
+        const __m256d hi = _mm256_fmadd_pd(two, t, one);
+        const __m256d w0 = _mm256_mul_pd(eighth, _mm256_sub_pd(lo, q)),
+                      w1 = _mm256_mul_pd(eighth, _mm256_add_pd(lo, q)),
+                      w2 = _mm256_mul_pd(eighth, _mm256_add_pd(hi, q)),
+                      w3 = _mm256_mul_pd(eighth, _mm256_sub_pd(hi, q));
+        /* transpose: lane l of w0..w3 -> the four weights of bead b + l */
+        const __m256d t0 = _mm256_unpacklo_pd(w0, w1), t1 = _mm256_unpackhi_pd(w0, w1),
+                      t2 = _mm256_unpacklo_pd(w2, w3), t3 = _mm256_unpackhi_pd(w2, w3);
+        _mm256_storeu_pd(ib->w + (b + 0) * SPB + a * W4, _mm256_permute2f128_pd(t0, t2, 0x20));
+        _mm256_storeu_pd(ib->w + (b + 1) * SPB + a * W4, _mm256_permute2f128_pd(t1, t3, 0x20));
+        _mm256_storeu_pd(ib->w + (b + 2) * SPB + a * W4, _mm256_permute2f128_pd(t0, t2, 0x31));
+        _mm256_storeu_pd(ib->w + (b + 3) * SPB + a * W4, _mm256_permute2f128_pd(t1, t3, 0x31));
+    }
+    for (int l = 0; l < 4; l++) {
+        if (redo & (1 << l)) {
+            stencil_one(ib, b + l, pos, cp_delta_peskin4, 4);
+            continue;
+        }
+        int32_t *id = ib->idx + (b + l) * SPB;
+        for (int a = 0; a < 3; a++)
+            for (int k = 0; k < W4; k++) id[a * W4 + k] = i0[a][l] + k;
+        ib->bead_tile[b + l] = bead_tile_of(ib, b + l, pos);
+    }
+}
+#endif
+
+/* stencils of beads [b0, b1) */
+static inline __attribute__((always_inline)) void
+stencil_range(cp_ib *ib, long b0, long b1, const double *const pos[3],
+              double (*phi)(double), const int S)
+{
+    long b = b0;
+#if CP_IB_V4
+    if (S == 4 && phi == cp_delta_peskin4)
+        for (; b + 4 <= b1; b += 4) stencil4_peskin4(ib, b, pos);
+#endif
+    for (; b < b1; b++) stencil_one(ib, b, pos, phi, S);
 }
 
 /* interpolate ncomp (1 or 3) fields at beads [all bound beads]. Each of the
@@ -353,7 +432,7 @@ spread_tiles(const cp_ib *ib, const double *const *v, cp_real *const *f,
                                    const double *restrict z)                   \
     {                                                                          \
         const double *pos[3] = {x, y, z};                                      \
-        for (long b = b0; b < b1; b++) stencil_one(ib, b, pos, PHI, S);        \
+        stencil_range(ib, b0, b1, pos, PHI, S);                                \
     }
 
 CP_IB_INSTANCE(peskin4, cp_delta_peskin4, 4)

@@ -340,6 +340,74 @@ static void test_slab_path(const int n[3], const char *what)
  * must agree bit for bit (tolerance 0: both forms round each lane's
  * multiply-add once and add the lanes in the same order). 64 random
  * fractional positions in x, y, z; every kernel. */
+/* The stencils of beads bound four at a time (the 4-bead vector form of
+ * peskin4 on AVX + FMA machines; lanes at a wall cut, a periodic wrap or a
+ * non-finite position are redone one by one) against the same beads bound
+ * one at a time (the scalar form): interpolation and spread must agree bit
+ * for bit. Beads anywhere, also outside the box on periodic axes and at the
+ * walls, with a few non-finite ones. */
+static void test_grouped_stencils(const int n[3], const int per[3])
+{
+    const size_t nc = (size_t)n[0] * n[1] * n[2];
+    const long nb = 403; /* not a multiple of 4: a scalar tail too */
+    unsigned long long seed = 777;
+    double *pos = malloc(3 * nb * sizeof(double)), *F = malloc(3 * nb * sizeof(double));
+    double *o = malloc(6 * nb * sizeof(double));
+    cp_real *u[3], *g[2][3];
+    for (int a = 0; a < 3; a++) {
+        u[a] = malloc(nc * sizeof(cp_real));
+        for (size_t c = 0; c < nc; c++) u[a][c] = (cp_real)(urand(&seed) - 0.5);
+        for (int v = 0; v < 2; v++) g[v][a] = calloc(nc, sizeof(cp_real));
+    }
+    for (long b = 0; b < nb; b++)
+        for (int a = 0; a < 3; a++) {
+            /* periodic: up to a box outside it; walls: up to a cell beyond */
+            double span = per[a] ? 3.0 * n[a] : n[a] + 2.0, off = per[a] ? -n[a] : -1.0;
+            pos[a * nb + b] = off + span * urand(&seed);
+            F[a * nb + b] = urand(&seed) - 0.5;
+        }
+    pos[0 * nb + 5] = NAN;
+    pos[2 * nb + 10] = INFINITY;
+    for (int k = 0; k < 3; k++) {
+        for (int v = 0; v < 2; v++) {
+            cp_ib_params p;
+            cp_ib_params_default(&p);
+            p.nx = n[0]; p.ny = n[1]; p.nz = n[2];
+            for (int a = 0; a < 3; a++) p.periodic[a] = per[a];
+            p.kernel = (cp_ib_kernel)k;
+            p.max_beads = nb;
+            cp_ib *ib;
+            cp_msg m;
+            cp_ib_create(&ib, &p, &m);
+            if (v == 0) {
+                cp_ib_stencil_span(ib, 0, nb, pos, pos + nb, pos + 2 * nb);
+            } else {
+                for (long b = 0; b < nb; b++)
+                    cp_ib_stencil_span(ib, b, b + 1, pos, pos + nb, pos + 2 * nb);
+            }
+            cp_ib_bin(ib, nb);
+            double *ov = o + 3 * nb * v;
+            cp_ib_interp_vec_span(ib, 0, nb, u[0], u[1], u[2], ov, ov + nb, ov + 2 * nb);
+            for (int a = 0; a < 3; a++) memset(g[v][a], 0, nc * sizeof(cp_real));
+            cp_ib_spread_vec_alone(ib, F, F + nb, F + 2 * nb, g[v][0], g[v][1], g[v][2]);
+            cp_ib_destroy(&ib);
+        }
+        int same = memcmp(o, o + 3 * nb, 3 * nb * sizeof(double)) == 0;
+        for (int a = 0; a < 3; a++) same &= memcmp(g[0][a], g[1][a], nc * sizeof(cp_real)) == 0;
+        cp_check(same, "%s, %dx%dx%d (periodic %d%d%d): %ld beads bound four at a time and one "
+                 "at a time interpolate and spread bitwise alike",
+                 cp_ib_kernel_name((cp_ib_kernel)k), n[0], n[1], n[2], per[0], per[1], per[2], nb);
+    }
+    for (int a = 0; a < 3; a++) {
+        free(u[a]);
+        free(g[0][a]);
+        free(g[1][a]);
+    }
+    free(pos);
+    free(F);
+    free(o);
+}
+
 static void test_x_run_path(void)
 {
     const int n[3] = {40, 12, 10};
@@ -413,6 +481,11 @@ static void test_x_run_path(void)
 int main(void)
 {
     test_x_run_path();
+    {
+        const int ng[3] = {40, 40, 10}, wg[3] = {0, 0, 0}, pg[3] = {1, 1, 0};
+        test_grouped_stencils(ng, wg);
+        test_grouped_stencils(ng, pg);
+    }
     test_moments();
     const int n1[3] = {40, 40, 10}, w1[3] = {0, 0, 0};
     const int n2[3] = {24, 20, 18}, p2[3] = {1, 1, 1};
