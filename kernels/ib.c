@@ -307,8 +307,16 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
             any |= vb[m] != 0.0;
         }
         if (!any) continue; /* adds nothing (e.g. the rate of an uncoated bead) */
+        /* the x weights times the bead's value, once per bead; a row adds
+         * them times its (y, z) weight */
+        double wv[3][W4];
+        for (int m = 0; m < ncomp; m++)
+            for (int i = 0; i < W4; i++) wv[m][i] = w[i] * vb[m];
 #if CP_IB_V4
         const int run = x_run(id, S);
+        __m256d wvv[3] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
+        if (run)
+            for (int m = 0; m < ncomp; m++) wvv[m] = _mm256_loadu_pd(wv[m]);
 #endif
         for (int k = 0; k < S; k++) {
             if (slab && ax == 2 && (id[2 * W4 + k] < lo || id[2 * W4 + k] >= hi)) continue;
@@ -317,20 +325,21 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
                 if (slab && ax == 1 && (id[W4 + j] < lo || id[W4 + j] >= hi)) continue;
                 const size_t cyz = cz + (size_t)id[W4 + j] * nx;
                 const double wyz = w[2 * W4 + k] * w[W4 + j];
+#if CP_IB_V4
+                if (run) { /* the same additions, as one vector per component */
+                    const __m256d wb = _mm256_set1_pd(wyz);
+                    for (int m = 0; m < ncomp; m++) {
+                        cp_real *restrict p = f[m] + cyz + (size_t)id[0];
+                        _mm256_storeu_pd(p, _mm256_fmadd_pd(wvv[m], wb, _mm256_loadu_pd(p)));
+                    }
+                    continue;
+                }
+#endif
                 for (int m = 0; m < ncomp; m++) {
                     cp_real *restrict fm = f[m];
-                    const double s = wyz * vb[m];
-#if CP_IB_V4
-                    if (run) { /* the same additions, as one vector */
-                        cp_real *restrict p = fm + cyz + (size_t)id[0];
-                        _mm256_storeu_pd(p, _mm256_fmadd_pd(_mm256_loadu_pd(w), _mm256_set1_pd(s),
-                                                            _mm256_loadu_pd(p)));
-                        continue;
-                    }
-#endif
                     for (int i = 0; i < S; i++) {
                         const size_t c = cyz + (size_t)id[i];
-                        fm[c] = (cp_real)madd(w[i], s, (double)fm[c]);
+                        fm[c] = (cp_real)madd(wv[m][i], wyz, (double)fm[c]);
                     }
                 }
             }
