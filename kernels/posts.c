@@ -449,12 +449,15 @@ static void post_elastic(cp_posts *ps, int q)
     /* previous bond's unit tangent and length; the clamp's is vertical */
     double tp[3] = {0.0, 0.0, 1.0};
     int have_prev = 0; /* the clamp term has no previous bond to push */
-    double Lp = 1.0;
+    double iLp = 1.0;
     for (int i = 0; i < N - 1; i++) {
         double d[3] = {x[i + 1] - x[i], y[i + 1] - y[i], z[i + 1] - z[i]};
         double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         if (!(L > 1e-300)) L = 1e-300; /* coincident beads: no direction */
-        double t[3] = {d[0] / L, d[1] / L, d[2] / L};
+        /* one division per bond: the tangent and the bending terms below
+         * multiply by 1/L (and the previous bond's 1/Lp) */
+        const double iL = 1.0 / L;
+        double t[3] = {d[0] * iL, d[1] * iL, d[2] * iL};
         /* stretching */
         const double T = ks * (L - s->l0);
         fx[i] += T * t[0]; fy[i] += T * t[1]; fz[i] += T * t[2];
@@ -465,18 +468,18 @@ static void post_elastic(cp_posts *ps, int q)
         if (kb != 0.0) {
             const double c = tp[0] * t[0] + tp[1] * t[1] + tp[2] * t[2];
             double g[3];
-            for (int a = 0; a < 3; a++) g[a] = kb * (tp[a] - c * t[a]) / L;
+            for (int a = 0; a < 3; a++) g[a] = kb * iL * (tp[a] - c * t[a]);
             fx[i + 1] += g[0]; fy[i + 1] += g[1]; fz[i + 1] += g[2];
             fx[i] -= g[0]; fy[i] -= g[1]; fz[i] -= g[2];
             if (have_prev) {
                 double h[3];
-                for (int a = 0; a < 3; a++) h[a] = kb * (t[a] - c * tp[a]) / Lp;
+                for (int a = 0; a < 3; a++) h[a] = kb * iLp * (t[a] - c * tp[a]);
                 fx[i] += h[0]; fy[i] += h[1]; fz[i] += h[2];
                 fx[i - 1] -= h[0]; fy[i - 1] -= h[1]; fz[i - 1] -= h[2];
             }
         }
         for (int a = 0; a < 3; a++) tp[a] = t[a];
-        Lp = L;
+        iLp = iL;
         have_prev = 1;
     }
     /* anchor spring on bead 0 */
