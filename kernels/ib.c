@@ -314,6 +314,26 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
             for (int i = 0; i < W4; i++) wv[m][i] = w[i] * vb[m];
 #if CP_IB_V4
         const int run = x_run(id, S);
+        if (run && !slab) {
+            /* the common case as straight-line code: the 16 rows' offsets
+             * from per-axis tables, each row one broadcast and one fused
+             * multiply-add per component (the same additions as below) */
+            size_t oz[W4], oy[W4];
+            for (int k = 0; k < W4; k++) oz[k] = (size_t)id[2 * W4 + k] * nxy + (size_t)id[0];
+            for (int j = 0; j < W4; j++) oy[j] = (size_t)id[W4 + j] * nx;
+            __m256d wq[3];
+            for (int m = 0; m < ncomp; m++) wq[m] = _mm256_loadu_pd(wv[m]);
+            for (int k = 0; k < W4; k++)
+                for (int j = 0; j < W4; j++) {
+                    const __m256d wb = _mm256_set1_pd(w[2 * W4 + k] * w[W4 + j]);
+                    const size_t c = oz[k] + oy[j];
+                    for (int m = 0; m < ncomp; m++) {
+                        cp_real *restrict p = f[m] + c;
+                        _mm256_storeu_pd(p, _mm256_fmadd_pd(wq[m], wb, _mm256_loadu_pd(p)));
+                    }
+                }
+            continue;
+        }
         __m256d wvv[3] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
         if (run)
             for (int m = 0; m < ncomp; m++) wvv[m] = _mm256_loadu_pd(wv[m]);
