@@ -196,6 +196,11 @@ cp_status cp_posts_check(const cp_posts_params *pin, int nposts,
         {"wall Morse depth wall_eps", pin->wall_eps},
         {"wall Morse steepness wall_alpha", pin->wall_alpha},
         {"design force f_design", pin->f_design}};
+    if (!isfinite(pin->skin))
+        return cp_fail(msg, CP_ERR_PARAM,
+                       "posts: neighbour-list skin = %g must be finite (0 selects the "
+                       "default %g, < 0 no skin)",
+                       pin->skin, CP_POSTS_SKIN);
     for (size_t i = 0; i < sizeof glob / sizeof glob[0]; i++)
         if (bad_nonneg(glob[i].v))
             return cp_fail(msg, CP_ERR_PARAM,

@@ -448,6 +448,10 @@ static void test_errors(void)
     cp_check_error(cp_posts_create(&ps, &p, 2, s, &m), CP_ERR_PARAM, &m,
                    "anchor stiffness k_anchor = -3", "negative anchor stiffness refused");
     p.k_anchor = 0;
+    p.skin = INFINITY;
+    cp_check_error(cp_posts_create(&ps, &p, 2, s, &m), CP_ERR_PARAM, &m,
+                   "neighbour-list skin = inf must be finite", "non-finite skin refused");
+    p.skin = 0;
     s[1].x0 = 0.5;
     cp_check_error(cp_posts_create(&ps, &p, 2, s, &m), CP_ERR_PARAM, &m,
                    "closer than its radius", "anchor inside the wall range refused");
