@@ -111,18 +111,11 @@ stencil_one(cp_ib *ib, long b, const double *const pos[3],
     ib->bead_tile[b] = bead_tile_of(ib, b, pos);
 }
 
-/* a * b + c, rounded once where the machine has FMA: written out so that
- * the vector (x run) and scalar forms below round alike in every instance
- * (with contraction left to the compiler, the two instances of one loop
- * did not). */
-static inline double madd(double a, double b, double c)
-{
-#ifdef __FMA__
-    return __builtin_fma(a, b, c);
-#else
-    return a * b + c;
-#endif
-}
+/* The inner loops below write their multiply-adds out with cp_delta_madd
+ * (delta.h: a * b + c, rounded once where the machine has FMA), so that the
+ * vector (x run) and scalar forms round alike in every instance (with
+ * contraction left to the compiler, the two instances of one loop did not). */
+#define madd cp_delta_madd
 
 /* The x run as one 4-double vector (AVX + FMA, double builds): lane i does
  * exactly madd() of the scalar form, so both forms give the same bits. */

@@ -649,39 +649,29 @@ static void update_list(cp_posts *ps)
     ps->nl_ok = list_valid(ps) || build_list(ps);
 }
 
-/* Steric forces on bead b (added to f[b]): its listed partners within their
- * Morse range, in increasing index, and the walls. */
-static void bead_steric(cp_posts *ps, long b)
+/* Steric forces on bead b (added to f[b]), and the walls: its listed
+ * partners within their Morse range, in increasing index (from_list = 1),
+ * or every partner in the 27 neighbouring cells of the cell list, in cell
+ * order (a list that did not fit). */
+static void bead_steric(cp_posts *ps, long b, int from_list)
 {
     const int q = ps->post_of[b];
     const long ib = b - ps->first[q];
     const double ab = ps->spec[q].a;
     const double rb[3] = {ps->x[b], ps->y[b], ps->z[b]};
     double F[3] = {0.0, 0.0, 0.0};
-    for (long k = ps->nl_start[b]; k < ps->nl_start[b + 1]; k++)
-        pair_force(ps, rb, ab, ps->nl_j[k], F);
-    wall_force(ps, rb, ib, ab, F);
-    ps->fx[b] += F[0];
-    ps->fy[b] += F[1];
-    ps->fz[b] += F[2];
-}
-
-/* The same from the cell list (a list that did not fit): every partner in
- * the 27 neighbouring cells, in cell order. */
-static void bead_steric_cells(cp_posts *ps, long b)
-{
-    const int q = ps->post_of[b];
-    const long ib = b - ps->first[q];
-    const double ab = ps->spec[q].a;
-    const double rb[3] = {ps->x[b], ps->y[b], ps->z[b]};
-    double F[3] = {0.0, 0.0, 0.0};
-    const int c = ps->bead_cell[b];
-    const int *nbr = ps->cell_nbr + 27 * (size_t)c;
-    for (int t = 0; t < ps->cell_nnbr[c]; t++) {
-        const int cn = nbr[t];
-        for (int m = ps->cell_start[cn]; m < ps->cell_start[cn + 1]; m++) {
-            const long j = ps->cell_beads[m];
-            if (partner(ps, b, q, ib, j)) pair_force(ps, rb, ab, j, F);
+    if (from_list) {
+        for (long k = ps->nl_start[b]; k < ps->nl_start[b + 1]; k++)
+            pair_force(ps, rb, ab, ps->nl_j[k], F);
+    } else {
+        const int c = ps->bead_cell[b];
+        const int *nbr = ps->cell_nbr + 27 * (size_t)c;
+        for (int t = 0; t < ps->cell_nnbr[c]; t++) {
+            const int cn = nbr[t];
+            for (int m = ps->cell_start[cn]; m < ps->cell_start[cn + 1]; m++) {
+                const long j = ps->cell_beads[m];
+                if (partner(ps, b, q, ib, j)) pair_force(ps, rb, ab, j, F);
+            }
         }
     }
     wall_force(ps, rb, ib, ab, F);
@@ -700,13 +690,9 @@ void cp_posts_forces(cp_posts *ps)
     for (int q = 0; q < np; q++) post_elastic(ps, q);
 #pragma omp single
     update_list(ps);
-    if (ps->nl_ok) {
+    const int from_list = ps->nl_ok; /* the single's barrier published it */
 #pragma omp for schedule(static)
-        for (long b = 0; b < nb; b++) bead_steric(ps, b);
-    } else {
-#pragma omp for schedule(static)
-        for (long b = 0; b < nb; b++) bead_steric_cells(ps, b);
-    }
+    for (long b = 0; b < nb; b++) bead_steric(ps, b, from_list);
 }
 
 /* One thread, no barrier: each bead gets the same sums in the same order as
@@ -715,10 +701,7 @@ void cp_posts_forces_alone(cp_posts *ps)
 {
     for (int q = 0; q < ps->nposts; q++) post_elastic(ps, q);
     update_list(ps);
-    for (long b = 0; b < ps->nbeads; b++) {
-        if (ps->nl_ok) bead_steric(ps, b);
-        else bead_steric_cells(ps, b);
-    }
+    for (long b = 0; b < ps->nbeads; b++) bead_steric(ps, b, ps->nl_ok);
 }
 
 /* r += dt (u + M F) for bead b */
