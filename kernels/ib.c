@@ -306,18 +306,20 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
         for (int m = 0; m < ncomp; m++)
             for (int i = 0; i < W4; i++) wv[m][i] = w[i] * vb[m];
 #if CP_IB_V4
-        const int run = x_run(id, S);
-        if (run && !slab) {
-            /* the common case as straight-line code: the 16 rows' offsets
-             * from per-axis tables, each row one broadcast and one fused
-             * multiply-add per component (the same additions as below) */
+        if (x_run(id, S)) {
+            /* the four x cells as one vector, as straight-line code: the
+             * rows' offsets from per-axis tables, each row one broadcast and
+             * one fused multiply-add per component (the additions of the
+             * general form below, in the same order) */
             size_t oz[W4], oy[W4];
             for (int k = 0; k < W4; k++) oz[k] = (size_t)id[2 * W4 + k] * nxy + (size_t)id[0];
             for (int j = 0; j < W4; j++) oy[j] = (size_t)id[W4 + j] * nx;
             __m256d wq[3];
             for (int m = 0; m < ncomp; m++) wq[m] = _mm256_loadu_pd(wv[m]);
-            for (int k = 0; k < W4; k++)
+            for (int k = 0; k < W4; k++) {
+                if (slab && ax == 2 && (id[2 * W4 + k] < lo || id[2 * W4 + k] >= hi)) continue;
                 for (int j = 0; j < W4; j++) {
+                    if (slab && ax == 1 && (id[W4 + j] < lo || id[W4 + j] >= hi)) continue;
                     const __m256d wb = _mm256_set1_pd(w[2 * W4 + k] * w[W4 + j]);
                     const size_t c = oz[k] + oy[j];
                     for (int m = 0; m < ncomp; m++) {
@@ -325,11 +327,9 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
                         _mm256_storeu_pd(p, _mm256_fmadd_pd(wq[m], wb, _mm256_loadu_pd(p)));
                     }
                 }
+            }
             continue;
         }
-        __m256d wvv[3] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd()};
-        if (run)
-            for (int m = 0; m < ncomp; m++) wvv[m] = _mm256_loadu_pd(wv[m]);
 #endif
         for (int k = 0; k < S; k++) {
             if (slab && ax == 2 && (id[2 * W4 + k] < lo || id[2 * W4 + k] >= hi)) continue;
@@ -338,16 +338,6 @@ spread_tile(const cp_ib *ib, int tile, const double *const *v, cp_real *const *f
                 if (slab && ax == 1 && (id[W4 + j] < lo || id[W4 + j] >= hi)) continue;
                 const size_t cyz = cz + (size_t)id[W4 + j] * nx;
                 const double wyz = w[2 * W4 + k] * w[W4 + j];
-#if CP_IB_V4
-                if (run) { /* the same additions, as one vector per component */
-                    const __m256d wb = _mm256_set1_pd(wyz);
-                    for (int m = 0; m < ncomp; m++) {
-                        cp_real *restrict p = f[m] + cyz + (size_t)id[0];
-                        _mm256_storeu_pd(p, _mm256_fmadd_pd(wvv[m], wb, _mm256_loadu_pd(p)));
-                    }
-                    continue;
-                }
-#endif
                 for (int m = 0; m < ncomp; m++) {
                     cp_real *restrict fm = f[m];
                     for (int i = 0; i < S; i++) {
