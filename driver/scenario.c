@@ -1,4 +1,5 @@
 #include "scenario.h"
+#include "posts.h"
 
 #include <ctype.h>
 #include <math.h>
@@ -11,7 +12,8 @@
 
 /* ---- the schema: section types and their keys ------------------------------- */
 
-#define POST_KEYS "kappa_b", "beads", "length", "bond", "anchor_height", "radius", "k_s", "coating"
+#define POST_KEYS "kappa_b", "beads", "length", "bond", "anchor_height", "radius", "k_s", "coating", \
+                  "tilt", "tilt_azimuth"
 
 static const char *const domain_keys[] = {"size", "dx", "boundary"};
 static const char *const fluid_keys[] = {"nu", "rho0", "g", "dt", "tau", "collision", "magic"};
@@ -733,6 +735,25 @@ static cp_ini_entry *post_entry(builder *b, int sec, int i, int j, const char *k
     return entry(b, sec, key);
 }
 
+/* The optional initial tilt (a seed for symmetry breaking) and its direction.
+ * The kernel refuses a tilt above CP_POSTS_TILT_MAX too; refusing it here
+ * names the file and line. */
+static cp_status parse_tilt(builder *b, int sec, int i, int j, cp_post *p)
+{
+    p->tilt = 0.0;
+    p->tilt_azimuth = 0.0;
+    cp_ini_entry *e = post_entry(b, sec, i, j, "tilt");
+    if (e) {
+        CP_TRY(parse_q(b, e, CP_Q_ANGLE, &p->tilt));
+        if (!(p->tilt >= 0 && p->tilt <= CP_POSTS_TILT_MAX))
+            return entry_fail(b, e, CP_ERR_PARAM,
+                              "must lie in [0 deg, 45 deg] (a seed is meant to be small)");
+    }
+    e = post_entry(b, sec, i, j, "tilt_azimuth");
+    if (e) CP_TRY(parse_q(b, e, CP_Q_ANGLE, &p->tilt_azimuth));
+    return CP_OK;
+}
+
 /* Fill one post from section sec (a [post] when i == 0, an [array] member
  * otherwise, whose anchor (x, y) comes in unless overridden). */
 static cp_status build_post(builder *b, int sec, int i, int j, double x, double y, cp_post *p)
@@ -802,6 +823,7 @@ static cp_status build_post(builder *b, int sec, int i, int j, double x, double 
         CP_TRY(parse_q(b, e, CP_Q_STIFFNESS, &p->k_s));
         if (p->k_s < 0) return entry_fail(b, e, CP_ERR_PARAM, "must be >= 0 (0 = chosen by the post module)");
     }
+    CP_TRY(parse_tilt(b, sec, i, j, p));
     p->enzyme = -1;
     e = post_entry(b, sec, i, j, "coating");
     if (e && strcmp(e->value, "none") != 0) {

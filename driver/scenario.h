@@ -47,6 +47,12 @@
  *   k_s        stretching stiffness of a bond ("0 N/m" = let the post module
  *              choose one stiff enough for < 1 % strain)        0 N/m
  *   coating    none | an enzyme name                           none
+ *   tilt       initial tilt of the straight post from the vertical, a
+ *              seed for symmetry-breaking instabilities ("1 deg";
+ *              at most 45 deg): a post on a mirror line of the scene
+ *              otherwise leaves it only through round-off    0 deg
+ *   tilt_azimuth  direction of the tilt on the floor, counter-clockwise
+ *              from +x ("135 deg" = toward -x, +y)           0 deg
  * [array NAME]       (zero or more) an nx x ny lattice of posts named NAME.i.j,
  *                    i = 1..nx along x, j = 1..ny along y
  *   origin*    anchor of post (1,1): "x, y"                    "0.4 mm, 0.4 mm"
@@ -140,6 +146,8 @@ typedef struct {
     double kappa_b;         /* N m^2                                      */
     double k_s;             /* N/m; 0 = chosen by the post module         */
     int enzyme;             /* index into enzymes, -1 = passive           */
+    double tilt;            /* initial tilt from the vertical, rad        */
+    double tilt_azimuth;    /* its direction, rad counter-clockwise from +x */
 } cp_post;
 
 typedef struct {

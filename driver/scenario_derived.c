@@ -150,6 +150,16 @@ cp_status cp_scenario_derive(const cp_scenario *s, cp_derived_list *list, cp_msg
         if (p->length + p->radius > s->size[2])
             WARN("post %s: tip bead (L + a = %.4g mm) reaches the lid at %.4g mm", p->name,
                  (p->length + p->radius) * 1e3, s->size[2] * 1e3);
+        if (p->tilt > 0) {
+            const double d2r = 0.017453292519943295;
+            ADD(nm(b, sizeof b, "tilt_deg", p->name), p->tilt / d2r, "1",
+                "initial tilt of the post from the vertical (the instability's seed), degrees");
+            ADD(nm(b, sizeof b, "tilt_azimuth_deg", p->name), p->tilt_azimuth / d2r, "1",
+                "its direction, degrees counter-clockwise from +x");
+            ADD(nm(b, sizeof b, "tilt_tip_offset", p->name),
+                (p->length - p->anchor_height) * sin(p->tilt), "m",
+                "lateral offset of the tip bead that tilt gives at t = 0");
+        }
     }
     return CP_OK;
 nomem:

@@ -114,6 +114,8 @@ cp_status cp_sim_params_make(const cp_scenario *s, cp_sim_params *p, cp_msg *msg
         o->k_s = q->k_s > 0 ? cp_units_to_lattice(u, CP_Q_STIFFNESS, fs * q->k_s) : 0.0;
         o->coating = q->enzyme >= 0 ? coating_of(s->enzymes[q->enzyme].name, q->enzyme)
                                     : CP_COAT_NONE;
+        o->tilt = q->tilt;
+        o->tilt_azimuth = q->tilt_azimuth;
         nbeads += q->beads;
     }
 

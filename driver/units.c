@@ -30,6 +30,7 @@ static const struct {
     [CP_Q_INV_CONCENTRATION] = {{3, 0, 0, -1, 0}, "a per-concentration coefficient", "0.2 1/M", "1/M"},
     [CP_Q_AMOUNT] = {{0, 0, 0, 1, 0}, "an amount of substance", "1 nmol", "nmol"},
     [CP_Q_RATE] = {{0, 0, -1, 1, 0}, "a molar rate", "1e-10 mol/s", "mol/s"},
+    [CP_Q_ANGLE] = {{0, 0, 0, 0, 0}, "an angle", "2 deg", "deg"},
 };
 
 static int q_ok(cp_quantity q) { return q >= 0 && q < CP_Q_COUNT_; }
@@ -95,6 +96,8 @@ static const struct {
     {"N", 1.0, {1, 1, -2, 0, 0}, 1},
     {"Pa", 1.0, {-1, 1, -2, 0, 0}, 1},
     {"Hz", 1.0, {0, 0, -1, 0, 0}, 1},
+    {"rad", 1.0, {0, 0, 0, 0, 0}, 1},
+    {"deg", 0.017453292519943295, {0, 0, 0, 0, 0}, 0}, /* pi / 180 */
     {"cells", 1.0, {0, 0, 0, 0, 1}, 0},
     {"cell", 1.0, {0, 0, 0, 0, 1}, 0},
 };
@@ -325,7 +328,8 @@ static cp_status parse_expect(const char *text, cp_quantity q, double dx, int al
     while (*u == ' ' || *u == '\t') u++;
     cp_dim want = quantities[q].dim;
     int no_unit = *u == '\0';
-    if (no_unit && !cp_dim_equal(want, d))
+    /* an angle is dimensionless, but '2' could mean degrees or radians */
+    if (no_unit && (q == CP_Q_ANGLE || !cp_dim_equal(want, d)))
         return cp_fail(msg, CP_ERR_PARAM, "missing unit: write '%.*s %s', not '%.*s' (%s)",
                        (int)nl, ns, quantities[q].unit, (int)nl, ns, quantities[q].name);
     if (allow_cells && q == CP_Q_LENGTH && cp_dim_equal(d, (cp_dim){0, 0, 0, 0, 1})) {

@@ -57,6 +57,7 @@ typedef enum {
     CP_Q_INV_CONCENTRATION, /* m^3/mol (solutal expansion)       0.2 1/M    */
     CP_Q_AMOUNT,          /* mol                                            */
     CP_Q_RATE,            /* mol/s (reaction rate per bead)      1e-10 mol/s*/
+    CP_Q_ANGLE,           /* rad (dimensionless, unit required)  2 deg      */
     CP_Q_COUNT_
 } cp_quantity;
 

@@ -235,6 +235,11 @@ cp_status cp_posts_check(const cp_posts_params *pin, int nposts,
                            q, s->k_s, CP_POSTS_K_STRETCH);
         if (!isfinite(s->x0) || !isfinite(s->y0))
             return cp_fail(msg, CP_ERR_PARAM, "post %d: anchor is not finite", q);
+        if (!(s->tilt >= 0 && s->tilt <= CP_POSTS_TILT_MAX) || !isfinite(s->tilt_azimuth))
+            return cp_fail(msg, CP_ERR_PARAM,
+                           "post %d: initial tilt = %g rad (azimuth %g rad) must lie in "
+                           "[0, %g] rad (45 deg) with a finite azimuth",
+                           q, s->tilt, s->tilt_azimuth, CP_POSTS_TILT_MAX);
         const double xy[2] = {s->x0, s->y0};
         for (int a = 0; a < 2; a++) {
             if (pin->periodic[a]) continue;
@@ -360,6 +365,25 @@ void cp_posts_destroy(cp_posts **psp)
     *psp = NULL;
 }
 
+/* The beads of one post from b0 on: a straight chain from the anchor bead,
+ * along the vertical or tilted by spec->tilt toward spec->tilt_azimuth. An
+ * untilted post is placed with the exact vertical (no sin/cos round-off), so
+ * scenes without a tilt keep their former positions bit for bit. */
+static void place_chain(cp_posts *ps, const cp_post_spec *s, long b0)
+{
+    double ex = 0.0, ey = 0.0, ez = 1.0;
+    if (s->tilt > 0) {
+        ex = sin(s->tilt) * cos(s->tilt_azimuth);
+        ey = sin(s->tilt) * sin(s->tilt_azimuth);
+        ez = cos(s->tilt);
+    }
+    for (int i = 0; i < s->nbeads; i++) {
+        ps->x[b0 + i] = s->x0 + i * s->l0 * ex;
+        ps->y[b0 + i] = s->y0 + i * s->l0 * ey;
+        ps->z[b0 + i] = s->d + i * s->l0 * ez;
+    }
+}
+
 cp_status cp_posts_create(cp_posts **out, const cp_posts_params *p, int nposts,
                           const cp_post_spec *specs, cp_msg *msg)
 {
@@ -427,12 +451,8 @@ cp_status cp_posts_create(cp_posts **out, const cp_posts_params *p, int nposts,
         ps->spec[q] = specs[q];
         if (!(ps->spec[q].k_s > 0)) ps->spec[q].k_s = CP_POSTS_K_STRETCH;
         ps->first[q] = b;
-        for (int i = 0; i < specs[q].nbeads; i++, b++) {
-            ps->x[b] = specs[q].x0;
-            ps->y[b] = specs[q].y0;
-            ps->z[b] = specs[q].d + i * specs[q].l0;
-            ps->post_of[b] = q;
-        }
+        place_chain(ps, &specs[q], b);
+        for (int i = 0; i < specs[q].nbeads; i++, b++) ps->post_of[b] = q;
     }
     ps->first[nposts] = b;
     *out = ps;

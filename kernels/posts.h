@@ -47,7 +47,18 @@ typedef struct {
     double kappa_b;  /* bending stiffness B (force x length^2)            */
     double k_s;      /* stretching stiffness (force / length); 0: default */
     int coating;     /* CP_COAT_*                                         */
+    double tilt;     /* initial tilt of the straight chain from the vertical,
+                        radians, pivoting on bead 0 (0: upright; at most
+                        CP_POSTS_TILT_MAX). A seed for symmetry-breaking
+                        instabilities: an upright post on a mirror line of
+                        the scene stays on it to round-off otherwise.     */
+    double tilt_azimuth; /* direction of that tilt in the floor plane,
+                        radians counter-clockwise from +x                 */
 } cp_post_spec;
+
+/* Largest initial tilt accepted (radians, 45 degrees): a seed is meant to be
+ * small; a larger one would start the chain far from any state it can reach. */
+#define CP_POSTS_TILT_MAX 0.7853981633974483
 
 typedef struct {
     int nx, ny, nz;         /* chamber in cells                             */
@@ -148,7 +159,8 @@ typedef struct cp_posts {
     cp_posts_stability stab;
 } cp_posts;
 
-/* Validate the scene and create the posts, straight and vertical.
+/* Validate the scene and create the posts, straight, vertical unless tilted
+ * (cp_post_spec.tilt).
  * Errors (CP_ERR_PARAM, message names post, value and limit): N < 2,
  * non-finite or non-positive l0, a, d; negative or non-finite stiffness;
  * overlapping anchors (closer than a_p + a_q); anchor outside the chamber or

@@ -11,6 +11,12 @@
   sweeps   every driver/scenarios/sweeps/*.ini passes `chemopost sweep
            --dry-run` (exit 0): its base, sites, panels and [vary] values make
            only cases that pass every setup check; nothing is written.
+  seed     the per-post 'tilt' key (issue 18): fig1.ini's passive post stands
+           on the chamber's diagonal x = y, a mirror line of the scene.
+           Without a tilt its tip stays on that line to round-off; with
+           'tilt = 2 deg' toward 135 deg (off the line) it leaves it by the
+           seed's size and the offset survives the first seconds of flow; the
+           tilted run is bitwise the same with 1 and 2 threads.
   Runs use --threads 1 (two OpenMP threads stall on a loaded machine).
 
 The upright bound. The posts are soft against this flow: the first bending
@@ -115,16 +121,77 @@ def case_sweeps(a):
               f"{(head if rc == 0 else err.strip())[:300]}")
 
 
+MIRROR_ROUNDOFF = 1e-6     # |tip_x - tip_y| / dx without a tilt: see case_seed
+SEED_KEEP = 0.5            # with a tilt, the off-line offset keeps at least half its start
+
+
+def off_diagonal(h5, post="passive"):
+    """Distance of the post's tip from the line x = y over time, m."""
+    with h5py.File(h5, "r") as h:
+        ts = h["timeseries"]
+        return (ts[f"post.{post}.tip_y"][:] - ts[f"post.{post}.tip_x"][:]) / math.sqrt(2.0)
+
+
+def seeded_run(a, name, tilt, threads, duration):
+    f = os.path.join(a.src, "driver", "scenarios", "fig1.ini")
+    prefix = os.path.join(a.work, name)
+    args = ["run", f, "--set", f"run.duration={duration}", "--set", "analysis.transient=0s",
+            "--set", "run.output_interval=1s", "--set", "run.snapshot_interval=0s",
+            "--set", "run.checkpoint_interval=0s", "--output", prefix, "--no-plot", "--quiet",
+            "--threads", str(threads)]
+    if tilt:
+        args += ["--set", f"post passive.tilt={tilt}", "--set", "post passive.tilt_azimuth=135 deg"]
+    rc, out, err = run(a.exe, *args, timeout=280)
+    check(rc == 0, f"{name}: fig1.ini {duration}, tilt {tilt or 'none'}, {threads} thread(s) (exit {rc}) "
+                   f"{err.strip()[:300]}")
+    return prefix + ".h5" if rc == 0 else None
+
+
+def case_seed(a):
+    """Bounds. Round-off: the lattice sums x and y neighbours in different
+    orders, so an exactly mirrored scene drifts off its mirror line by
+    round-off, ~1e-16 relative per step, amplified by the flow's growth: a
+    bound of 1e-6 dx after 30 s (18 000 steps) is far above that and far below
+    the seed (2 deg of the 4 bonds below the tip bead: 0.244 dx off the line at t = 0).
+    The seed must stay visible: the flow of the first 30 s is too weak to
+    undo a tilt (the post relaxes in ~4000 s at kappa_b = 0.057 pN mm^2, see
+    case_upright), so at least half of the initial offset is left."""
+    dx = 1e-4
+    plain = seeded_run(a, "mirror_plain", None, 1, "30s")
+    tilted = seeded_run(a, "mirror_tilt", "2 deg", 1, "30s")
+    if not plain or not tilted:
+        return
+    d0, d1 = off_diagonal(plain), off_diagonal(tilted)
+    start = 4 * 1.75 * dx * math.sin(math.radians(2.0))  # tip bead: 4 bonds up the chain
+    print(f"off the diagonal after 30 s: no tilt {abs(d0[-1]) / dx:.3e} dx (largest {np.max(np.abs(d0)) / dx:.3e}); "
+          f"tilt 2 deg: {d1[0] / dx:.4f} dx at t = 0 (expected {start / dx:.4f}), {d1[-1] / dx:.4f} dx at 30 s")
+    check(np.max(np.abs(d0)) < MIRROR_ROUNDOFF * dx,
+          f"no tilt: tip within {MIRROR_ROUNDOFF:g} dx of the mirror line x = y "
+          f"(largest {np.max(np.abs(d0)) / dx:.3e} dx)")
+    check(abs(d1[0] - start) < 1e-9 * dx,
+          f"tilt: the tip starts {d1[0] / dx:.6f} dx off the line = 4 l0 sin(2 deg) = {start / dx:.6f} dx")
+    check(d1[-1] > SEED_KEEP * start,
+          f"tilt: the offset survives: {d1[-1] / dx:.4f} dx > {SEED_KEEP} x {start / dx:.4f} dx after 30 s")
+    two = seeded_run(a, "mirror_tilt_2threads", "2 deg", 2, "5s")
+    one = seeded_run(a, "mirror_tilt_1thread", "2 deg", 1, "5s")
+    if two and one:
+        with h5py.File(one, "r") as h1, h5py.File(two, "r") as h2:
+            same = all(np.array_equal(h1["timeseries"][k][:], h2["timeseries"][k][:]) for k in h1["timeseries"])
+            same = same and np.array_equal(h1["particles/posts/position/value"][:],
+                                           h2["particles/posts/position/value"][:])
+        check(same, "tilt: 1 and 2 threads give bitwise equal time series and bead trajectories (5 s)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--exe", required=True)
     ap.add_argument("--src", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("--duration", default="60s", help="upright: physical time (shorter under Asan)")
-    ap.add_argument("case", choices=["info", "upright", "sweeps"])
+    ap.add_argument("case", choices=["info", "upright", "sweeps", "seed"])
     a = ap.parse_args()
     fresh(a.work)
-    {"info": case_info, "upright": case_upright, "sweeps": case_sweeps}[a.case](a)
+    {"info": case_info, "upright": case_upright, "sweeps": case_sweeps, "seed": case_seed}[a.case](a)
     finish()
 
 
