@@ -72,6 +72,14 @@ int main(void)
     ok("1 Pa/m", CP_Q_FORCE_DENSITY, 1.0);
     ok("2 uN/m", CP_Q_STIFFNESS, 2e-6);
     ok("2 kg/s^2", CP_Q_STIFFNESS, 2.0);
+    /* angles (the posts' tilt): degrees are pi/180 rad; a bare number is
+     * refused, since '2' could mean either */
+    ok("2 deg", CP_Q_ANGLE, 2.0 * 3.14159265358979323846 / 180.0);
+    ok("135 deg", CP_Q_ANGLE, 135.0 * 3.14159265358979323846 / 180.0);
+    ok("35 mrad", CP_Q_ANGLE, 0.035);
+    ok("0.5 rad", CP_Q_ANGLE, 0.5);
+    bad("2", CP_Q_ANGLE, "missing unit: write '2 deg'");
+    bad("2 mm", CP_Q_ANGLE, "an angle");
 
     /* lengths in cells */
     double v = 0;
