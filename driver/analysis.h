@@ -97,19 +97,25 @@ typedef enum {
     CP_TH_HYST = 0,     /* measure: extremum hysteresis / L                 */
     CP_TH_FMIN_CYCLES,  /* measure: lowest peak frequency, cycles per window */
     CP_TH_SHARE_BINS,   /* measure: peak share half-width, 1/T bins          */
-    CP_TH_SEGMENT,      /* measure: envelope segment length, periods         */
+    CP_TH_SEGMENT,      /* measure: decay_ratio segment length, periods      */
     CP_TH_END_FRAC,     /* measure: final stretch, fraction of the window    */
+    CP_TH_TAIL_FRAC,    /* measure: tail (end-state envelope), window fraction */
+    CP_TH_TAIL_CYCLES,  /* measure: ... but at least this many periods       */
     CP_TH_FLOOR,        /* rule: tip on the floor, h / L below               */
     CP_TH_WALL,         /* rule: tip at a wall, gap / L below                */
     CP_TH_STILL_AMP,    /* rule: no swing larger than this / L -> still      */
     CP_TH_DRIFT,        /* rule: still but drifting more than this / L       */
-    CP_TH_GROW,         /* rule: decay ratio above -> growing                */
-    CP_TH_OSC_RATIO,    /* rule: decay ratio at least -> sustained           */
+    CP_TH_GROW,         /* rule: tail envelope growth per cycle above -> growing */
+    CP_TH_SUSTAIN,      /* rule: tail envelope / largest at least -> sustained */
     CP_TH_OSC_CYCLES,   /* rule: cycles at least -> may be oscillatory       */
     CP_TH_OSC_SHARE,    /* rule: peak share at least -> periodic             */
-    CP_TH_DAMPED_RATIO, /* rule: decay ratio at least -> damped, else highly */
+    CP_TH_DAMPED_SWINGS,/* rule: decaying with at least this many swings ... */
+    CP_TH_DAMPED_DECAY, /* rule: ... and a decay per cycle at least -> damped */
     CP_TH_COUNT_
 } cp_threshold_id;
+
+/* The last "measure" entry: ids up to it set how metrics are measured. */
+#define CP_TH_LAST_MEASURE CP_TH_TAIL_CYCLES
 
 typedef struct {
     const char *name;    /* short key, as in CLASSIFY.md                     */
@@ -140,7 +146,10 @@ typedef struct {
 } cp_tip_series;
 
 /* Metrics measured over the analysis window (after the transient). Lengths
- * are relative to L; times in the units of t. */
+ * are relative to L; times in the units of t, from the window's start.
+ * The rules judge the END state: the tail metrics (amp_tail, sustain,
+ * growth_tail) and the spectrum of the part where the tip moves decide;
+ * decay_ratio and decay_fit compare the whole window and are reported only. */
 typedef struct {
     size_t n_window;    /* samples in the window                             */
     double t_window;    /* window length n_window dt                         */
@@ -154,17 +163,30 @@ typedef struct {
     double amp_last;    /* last swing, same measure (0 if none)              */
     double decay_fit;   /* exp(lambda T) from a least-squares fit of
                            ln(peak-to-peak) of the swings vs time; NAN if < 2 */
-    double period;      /* period used for the envelope segments: 1/f_peak,
-                           else from the swings, else T/4                    */
-    double segment;     /* envelope segment length (time)                    */
+    double decay_cycle; /* amplitude factor per cycle (two swings) from a
+                           least-squares fit of ln(peak-to-peak) against the
+                           swing number, from the largest swing to the last;
+                           NAN if fewer than 2 swings there                   */
+    double t_onset;     /* motion onset: first time h is more than hyst L away
+                           from its value at the window's start (0 if never) */
+    double period;      /* 1/f_peak, else from the swings, else T/4          */
+    size_t n_env;       /* one-period envelope windows from the onset on      */
+    size_t n_tail;      /* of which in the tail (the last ones)              */
+    double amp_env_max; /* largest half range of h in an envelope window / L */
+    double amp_tail;    /* mean half range over the tail's windows / L       */
+    double sustain;     /* amp_tail / amp_env_max (0 if no motion)           */
+    double growth_tail; /* envelope factor per cycle over the tail (least-
+                           squares fit of ln range); NAN if n_tail < 2        */
+    double segment;     /* decay_ratio segment length (time)                 */
     double pp_first;    /* peak-to-peak of detrended h, first segment, / L   */
     double pp_last;     /* the same over the last segment, / L               */
     double decay_ratio; /* pp_last / pp_first (INF if pp_first = 0 < pp_last,
-                           0 if both are 0)                                  */
-    int has_peak;       /* spectrum had a peak at f >= fmin                  */
-    double f_peak;      /* dominant frequency of h (NAN if no peak)          */
-    double resolution;  /* 1/T                                               */
-    double peak_share;  /* spectral peak share of h (0 if no peak)           */
+                           0 if both are 0); reported, not used by the rules */
+    int has_peak;       /* spectrum from the onset on had a peak at f >= fmin */
+    double f_peak;      /* dominant frequency of h from the onset on (NAN if none) */
+    double resolution;  /* 1/(T - t_onset)                                   */
+    double peak_share;  /* spectral peak share of h from the onset on (0 if no peak) */
+    double peak_share_window; /* the same over the whole window (reported)   */
     double h_end;       /* highest tip height over the final stretch / L     */
     double wall_gap_end;/* over the final stretch, the largest distance of the
                            tip to its nearest side wall (not the lid), / L   */

@@ -29,27 +29,43 @@ typedef struct {
     cp_tip_series s;
 } traj;
 
-/* after the transient: h = hb + A e^{-(t-TR)/tau} sin(2 pi f (t-TR)) +
- * trend (t-TR) + noise; during it a smooth bend from L to hb. The tip's
- * lateral position follows its height (a bent post's tip moves on an arc). */
+/* after the transient (TR, or tr if set): h = hb + A g(s) e^{-s/tau}
+ * w(2 pi f s) - shift g(s) + trend s + noise, s = t - TR, w the waveform with
+ * harmonics a2, a3, g the logistic growth from rest (grow_mid, grow_tau; 1
+ * if grow_tau = 0); during the transient a smooth bend from L to hb. The
+ * tip's lateral position follows its height (a bent post's tip moves on an
+ * arc). */
 typedef struct {
     double hb, amp, tau, f, trend, sigma;
     double relax, tau_r; /* + relax e^{-(t-TR)/tau_r}: a bend not yet settled */
+    double tr;           /* transient, s (0: TR)                              */
+    double grow_mid, grow_tau, shift; /* growth from rest; the mean moves by
+                                         -shift as the swing grows           */
+    double a2, a3;       /* harmonics                                         */
 } shape;
+
+static double shape_h(const shape *p, double s)
+{
+    double env = p->tau > 0 ? exp(-s / p->tau) : p->tau < 0 ? exp(s / -p->tau) : 1;
+    double g = synth_logistic(s, p->grow_mid, p->grow_tau);
+    double h = p->hb + p->amp * g * env * synth_cycle(2 * M_PI * p->f * s, p->a2, p->a3) -
+               p->shift * g + p->trend * s;
+    if (p->tau_r > 0) h += p->relax * exp(-s / p->tau_r);
+    return h;
+}
 
 static void build(traj *q, shape p, uint64_t seed)
 {
     synth_rng r = {seed};
     const double ax = 3.2, ay = 3.3; /* near the corner (4, 4) */
+    const double tr = p.tr > 0 ? p.tr : TR;
     for (int i = 0; i < N; i++) {
         double t = i * DT, h;
-        if (t < TR) {
-            double u = t / TR;
+        if (t < tr) {
+            double u = t / tr;
             h = LEN + (p.hb - LEN) * u * u * (3 - 2 * u);
         } else {
-            double s = t - TR, env = p.tau > 0 ? exp(-s / p.tau) : p.tau < 0 ? exp(s / -p.tau) : 1;
-            h = p.hb + p.amp * env * sin(2 * M_PI * p.f * s) + p.trend * s;
-            if (p.tau_r > 0) h += p.relax * exp(-s / p.tau_r);
+            h = shape_h(&p, t - tr);
         }
         h += p.sigma * synth_gauss(&r);
         double lat = sqrt(fmax(LEN * LEN - h * h, 0.0));
@@ -60,7 +76,7 @@ static void build(traj *q, shape p, uint64_t seed)
     }
     q->s = (cp_tip_series){.t = q->t, .x = q->x, .y = q->y, .z = q->z, .n = N,
                            .length = LEN, .anchor = {ax, ay, 0.1},
-                           .box = {4.0, 4.0, 1.0}, .transient_s = TR};
+                           .box = {4.0, 4.0, 1.0}, .transient_s = tr};
 }
 
 static cp_post_class run(traj *q, const char *what)
@@ -78,6 +94,112 @@ static void expect(traj *q, cp_mode want, const char *rule, const char *what)
     cp_check(c.mode == want && strcmp(c.rule, rule) == 0,
              "%s -> %s (%s); got %s (%s): %s", what, cp_mode_name(want), rule,
              cp_mode_name(c.mode), c.rule, c.reason);
+}
+
+/* The metrics the rules used, on one INFO line (for the log of a failure). */
+static void show(const cp_post_class *c, const char *what)
+{
+    const cp_post_metrics *m = &c->m;
+    printf("INFO  %s: %s (%s); onset %.0f s, %zu swings, amp_max %.3g, tail %.3g (sustain %.3g, "
+           "%zu of %zu cycles), growth %.3g, decay/cycle %.3g, f %.4g mHz, share %.3g "
+           "(window %.3g), decay_ratio %.3g\n", what, cp_mode_name(c->mode), c->rule, m->t_onset,
+           m->n_swings, m->amp_max, m->amp_tail, m->sustain, m->n_tail, m->n_env, m->growth_tail,
+           m->decay_cycle, m->f_peak * 1e3, m->peak_share, m->peak_share_window, m->decay_ratio);
+}
+
+static cp_post_class expect_show(traj *q, cp_mode want, const char *rule, const char *what)
+{
+    cp_post_class c = run(q, what);
+    show(&c, what);
+    cp_check(c.mode == want && strcmp(c.rule, rule) == 0, "%s -> %s (%s); got %s (%s): %s", what,
+             cp_mode_name(want), rule, cp_mode_name(c.mode), c.rule, c.reason);
+    return c;
+}
+
+/* ---- the end state decides (issue 18) ------------------------------------
+ * Realistic runs: 10 s output for 4 h, a 10 or 20 min transient, L = 0.8 mm,
+ * f ~ 1.1 mHz. The first three are the misclassified real runs. */
+#define F1 1.1e-3
+
+static void end_state_cases(traj *q)
+{
+    const double P1 = 1.0 / F1;
+    /* A limit cycle that grows from a still, nearly upright state: still for
+     * the first hour (onset where 2 A g = hyst, s = grow_mid - 4.6 tau =
+     * 3000 s into the window), then swings hanging from 0.78 mm down to
+     * 0.38 mm at 1.1 mHz, saturated from s ~ 7400 s: ~12 cycles in the 4 h */
+    build(q, (shape){.tr = 600, .hb = 0.78, .amp = 0.2, .shift = 0.2, .f = F1,
+                     .grow_mid = 3000 + 4.6 * 480, .grow_tau = 480, .sigma = 3e-4 * LEN}, 31);
+    cp_post_class c = expect_show(q, CP_MODE_OSCILLATORY, "sustained",
+                                  "limit cycle grown from rest (0.38-0.78 mm, 1.1 mHz)");
+    cp_check_abs(c.m.f_peak, F1, 0.5 * c.m.resolution, "grown limit cycle: f_peak within 0.5/T");
+    cp_check_abs(c.m.t_onset, 3000, P1, "grown limit cycle: onset within a period of where the "
+                                        "swing first exceeds the hysteresis");
+    cp_check_rel(c.m.amp_tail, 0.25, 0.05, "grown limit cycle: tail envelope = A/L = 0.25 "
+                                           "(5 %: noise and the 10 s sampling of the extremes)");
+    cp_check(c.m.decay_ratio > 2, "grown limit cycle: the whole-window ratio %.3g > 2 (the old "
+                                  "rule called it growing)", c.m.decay_ratio);
+
+    /* A slowly shrinking loop with a clear line, 1.39 mHz, after a still
+     * hour, its mean stepping down 0.1 L when it starts: e^{-s/10 h} loses
+     * 24 % from the onset to the end, still sustained */
+    build(q, (shape){.tr = 600, .hb = 0.7 * LEN, .amp = 0.08 * LEN, .shift = 0.3 * LEN,
+                     .f = 1.39e-3, .tau = 36000, .grow_mid = 3000 + 4.6 * 240, .grow_tau = 240,
+                     .sigma = 3e-4 * LEN}, 32);
+    c = expect_show(q, CP_MODE_OSCILLATORY, "sustained",
+                    "slowly shrinking loop after a still hour (1.39 mHz)");
+    cp_check_abs(c.m.f_peak, 1.39e-3, 0.5 * c.m.resolution, "shrinking loop: f_peak within 0.5/T");
+    cp_check(c.m.peak_share >= 0.5 && c.m.peak_share_window < 0.5,
+             "shrinking loop: share from the onset on %.3g >= 0.5, over the whole window %.3g < 0.5 "
+             "(the still hour and the step of the bend dilute it: the old rule's 'irregular')",
+             c.m.peak_share, c.m.peak_share_window);
+    cp_check_range(c.m.sustain, 0.7, 0.95, "shrinking loop: sustain (e^{-s/10 h} from the largest "
+                                           "swing to the tail, ~0.8) in [0.7, 0.95]");
+
+    /* ~13 small slowly decaying swings at 1.19 mHz (e-folding 3.5 periods:
+     * 0.75 per cycle) until they fall below the hysteresis */
+    build(q, (shape){.hb = 0.6 * LEN, .amp = 0.02 * LEN, .f = 1.19e-3, .tau = 3.5 / 1.19e-3,
+                     .sigma = 3e-4 * LEN}, 33);
+    c = expect_show(q, CP_MODE_DAMPED, "decaying", "13 slowly decaying swings at 1.19 mHz");
+    cp_check_range((double)c.m.n_swings, 10, 18, "13 swings: counted 10..18 (2 f tau ln(2A/hyst) = 14.6)");
+    cp_check_abs(c.m.decay_cycle, exp(-1 / 3.5), 0.05, "13 swings: decay per cycle e^{-1/3.5}");
+    cp_check(c.m.decay_ratio < 0.2, "13 swings: the whole-window ratio %.3g < 0.2 (the old rule "
+                                    "called it highly damped)", c.m.decay_ratio);
+
+    /* slow decay, A = 0.1 L, e-folding 3 periods */
+    build(q, (shape){.hb = 0.55 * LEN, .amp = 0.1 * LEN, .f = F1, .tau = 3 * P1,
+                     .sigma = 3e-4 * LEN}, 34);
+    c = expect_show(q, CP_MODE_DAMPED, "decaying", "slow decay, e-folding 3 periods");
+    cp_check((double)c.m.n_swings >= 10, "slow decay: %zu swings >= 10", c.m.n_swings);
+    cp_check_abs(c.m.decay_cycle, exp(-1 / 3.0), 0.05, "slow decay: decay per cycle e^{-1/3}");
+
+    /* fast decay: e-folding 0.35 periods, 2-3 swings above the hysteresis */
+    build(q, (shape){.tr = 600, .hb = 0.55 * LEN, .amp = 0.15 * LEN, .f = F1, .tau = 0.35 * P1,
+                     .sigma = 3e-4 * LEN}, 35);
+    c = expect_show(q, CP_MODE_HIGHLY_DAMPED, "fast-decay", "fast decay in 2-3 swings");
+    cp_check_range((double)c.m.n_swings, 2, 3, "fast decay: 2..3 swings");
+
+    /* limit cycles with harmonics: mild (no extra extrema) and strong
+     * (a2 = 0.6: two extra extrema per cycle, so swings alternate in size) */
+    for (int k = 0; k < 2; k++) {
+        double a2 = k ? 0.6 : 0.3, a3 = k ? 0.3 : 0.1;
+        build(q, (shape){.tr = 600, .hb = 0.5 * LEN, .amp = 0.15 * LEN, .f = F1, .a2 = a2,
+                         .a3 = a3, .sigma = 3e-4 * LEN}, 36 + k);
+        c = expect_show(q, CP_MODE_OSCILLATORY, "sustained",
+                        k ? "limit cycle, strong harmonics" : "limit cycle, mild harmonics");
+        cp_check_abs(c.m.f_peak, F1, 0.5 * c.m.resolution, "harmonics: f_peak at the fundamental");
+        cp_check_range(c.m.growth_tail, 0.95, 1.05, "harmonics: tail growth per cycle 1 +- 0.05");
+    }
+
+    /* rest on the floor with a twitch, noise on a still post, slow drift */
+    build(q, (shape){.tr = 600, .hb = 0.16 * LEN, .amp = 0.004 * LEN, .f = F1,
+                     .sigma = 1e-3 * LEN}, 38);
+    expect_show(q, CP_MODE_UNSTABLE, "floor", "tip resting on the floor, twitching");
+    build(q, (shape){.tr = 600, .hb = 0.6 * LEN, .sigma = 5e-4 * LEN}, 39);
+    expect_show(q, CP_MODE_STABLE, "still", "still post, noise 5e-4 L");
+    build(q, (shape){.tr = 600, .hb = 0.6 * LEN, .trend = -0.12 * LEN / 13800, .sigma = 3e-4 * LEN},
+          40);
+    expect_show(q, CP_MODE_UNSTABLE, "drift", "slow drift, 0.12 L over the window");
 }
 
 /* ---- the table in CLASSIFY.md ------------------------------------------- */
@@ -131,14 +253,14 @@ static void check_table(const char *path)
     /* the ids name the entries they index */
     const cp_threshold *t = cp_classify_thresholds();
     cp_check(strcmp(t[CP_TH_FLOOR].name, "floor") == 0 && strcmp(t[CP_TH_HYST].name, "hyst") == 0 &&
-                 strcmp(t[CP_TH_DAMPED_RATIO].name, "damped_ratio") == 0,
+                 strcmp(t[CP_TH_DAMPED_DECAY].name, "damped_decay") == 0,
              "ids index their entries");
     int ok = 1;
     for (int k = 0; k < CP_TH_COUNT_; k++) {
         ok &= t[k].name != NULL && t[k].meaning != NULL;
         if (!ok) break;
         int measure = strncmp(t[k].meaning, "measure:", 8) == 0;
-        ok &= measure == (k <= CP_TH_END_FRAC) || strncmp(t[k].meaning, "rule:", 5) == 0;
+        ok &= measure == (k <= CP_TH_LAST_MEASURE) || strncmp(t[k].meaning, "rule:", 5) == 0;
         for (int j = 0; j < k; j++) ok &= strcmp(t[j].name, t[k].name) != 0;
     }
     cp_check(ok, "every entry has a unique name and a 'measure:'/'rule:' meaning");
@@ -209,10 +331,17 @@ int main(int argc, char **argv)
                      .sigma = 1e-4 * LEN}, 5);
     expect(q, CP_MODE_UNSTABLE, "floor", "tip collapses onto the floor");
 
+    end_state_cases(q);
+
     /* 2. the other unstable paths and the few-cycles rule */
     build(q, (shape){.hb = 0.55 * LEN, .amp = 0.02 * LEN, .tau = -Tw / 2, .f = F0,
                      .sigma = 1e-4 * LEN}, 6);
-    expect(q, CP_MODE_UNSTABLE, "growing", "oscillation growing e^{2} over the window");
+    {
+        cp_post_class c = expect_show(q, CP_MODE_UNSTABLE, "growing",
+                                      "oscillation growing e^{2} over the window");
+        /* e^{P/(Tw/2)} per cycle; 2 %: the fit over 5 cycles of noisy ranges */
+        cp_check_rel(c.m.growth_tail, exp(P / (Tw / 2)), 0.02, "growing: tail growth per cycle");
+    }
     build(q, (shape){.hb = 0.6 * LEN, .trend = -0.1 * LEN / Tw, .sigma = 1e-5 * LEN}, 7);
     expect(q, CP_MODE_UNSTABLE, "drift", "monotone drift of 0.1 L, not settled");
     build(q, (shape){.hb = 0.55 * LEN, .amp = 0.1 * LEN, .f = 1.0 / (Tw / 2.5),
@@ -320,10 +449,10 @@ int main(int argc, char **argv)
         cp_classify_metrics(&c.m, th, &c2);
         cp_check(c2.mode == c.mode && strcmp(c2.reason, c.reason) == 0,
                  "re-classifying with the defaults reproduces the label and reason");
-        th[CP_TH_OSC_RATIO] = 1.5;
+        th[CP_TH_SUSTAIN] = 1.5;
         th[CP_TH_GROW] = 3.0;
         cp_classify_metrics(&c.m, th, &c2);
-        cp_check(c2.mode == CP_MODE_DAMPED, "osc_ratio = 1.5 turns the sustained sine into %s",
+        cp_check(c2.mode == CP_MODE_DAMPED, "sustain = 1.5 turns the sustained sine into %s",
                  cp_mode_name(c2.mode));
         cp_classify_metrics(&c.m, NULL, &c2);
         cp_check(c2.mode == CP_MODE_OSCILLATORY, "NULL thresholds = defaults");
