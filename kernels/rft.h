@@ -35,6 +35,18 @@ typedef void (*cp_rft_flow_fn)(void *ctx, const double x[3], double u[3]);
 #define CP_RFT_N_MIN 5
 #define CP_RFT_N_MAX 100000
 
+/* The RFT filament that names the same physical post as chemopost's 5-bead
+ * chain of the paper's shape (l0 = 1.75 dx, bead 0 at 1 dx, L = 8 dx,
+ * peskin4 IB) with bending stiffness kappa_b: B = this factor x kappa_b,
+ * with the filament's own M0 = ln(e/eps^2)/(8 pi eta) (eps = 1.3 dx / L).
+ * Measured (RFT.md, "The bead chain as an RFT filament"): the filament gives
+ * the coupled post's static deflection in the same undisturbed floor-to-
+ * ceiling flow of a 1 mm chamber with B = 0.456 kappa_b (48 x 48 cells,
+ * periodic; 0.485 at 24 x 24, ~0.446 extrapolated to an isolated post). It
+ * is the chain's bending factor (0.92-1.06 by the load's shape) over its
+ * drag per length (2.14 / M0): only M0 B enters the filament's shape. */
+#define CP_RFT_CHAIN_BENDING_FACTOR 0.45
+
 typedef struct {
     int n;             /* centreline points including both ends, CP_RFT_N_MIN
                         * .. CP_RFT_N_MAX                                     */
