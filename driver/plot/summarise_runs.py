@@ -12,8 +12,12 @@ import sys
 
 import h5py
 
+# the last seven are what the end-state rules read (issue 18): with them a
+# table can be re-judged by tests/analysis/analysis_reclassify
 KEYS = ["label", "rule", "f_mHz", "resolution_mHz", "peak_share", "n_extrema",
-        "decay_ratio", "amp_max", "h_end", "wall_gap_end", "drift_end", "bend_end"]
+        "decay_ratio", "amp_max", "h_end", "wall_gap_end", "drift_end", "bend_end",
+        "n_swings", "t_onset_s", "amp_tail", "sustain", "growth_tail", "decay_cycle",
+        "peak_share_window"]
 
 
 def fmt(v):
