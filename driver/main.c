@@ -61,14 +61,17 @@ static void usage(FILE *f)
         "      run the scenario: PREFIX.h5 (+ PREFIX.xmf) run file, PREFIX.ckpt checkpoints,\n"
         "      spectrum and mode class of each passive post, then the figures\n"
         "  chemopost rft SCENARIO.ini --flow RUN.h5 [--snapshot N|last | --time-dependent]\n"
-        "                [--post NAME] [--points N] [--set SECTION.KEY=VALUE]...\n"
-        "                [--output PREFIX] [--no-plot]\n"
+        "                [--post NAME] [--points N] [--map-kappa | --bending-factor F]\n"
+        "                [--set SECTION.KEY=VALUE]... [--output PREFIX] [--no-plot]\n"
         "      elasto-hydrodynamic theory (RFT filament, paper Sec. III C) of one passive post\n"
         "      in the frozen flow of snapshot N (default: the last) of RUN.h5, or with\n"
         "      --time-dependent in the flow of all its snapshots, linear in time between them,\n"
         "      for the scenario's duration; --points N centreline points (default 41, 5 to\n"
         "      100000): PREFIX.h5 (default [run] output + _rft) in the run-file layout, the\n"
-        "      tip-height spectrum, the figures\n"
+        "      tip-height spectrum, the figures. The filament's B is the post's kappa_b unless\n"
+        "      --bending-factor F (B = F kappa_b) or --map-kappa (F = %g: the RFT filament\n"
+        "      that deflects like the paper's 5-bead chain of that kappa_b in the same flow,\n"
+        "      measured; kernels/RFT.md \"The bead chain as an RFT filament\")\n"
         "  chemopost sweep SWEEP.ini [--jobs N] [--threads N] [--output DIR] [--dry-run]\n"
         "                  [--set SECTION.KEY=VALUE]... [--allow-changed] [--retry-failed] [--no-plot]\n"
         "      run every case of a sweep (one chemopost run each, --jobs at once): DIR/cases/,\n"
@@ -87,7 +90,8 @@ static void usage(FILE *f)
         "  --quiet                  no progress line\n"
         "\n"
         "exit status: 0 ok, 1 bad input or scenario, 2 usage, 3 instability during the run,\n"
-        "             4 I/O error, 130 / 143 stopped by SIGINT / SIGTERM (checkpoint written)\n");
+        "             4 I/O error, 130 / 143 stopped by SIGINT / SIGTERM (checkpoint written)\n",
+        CP_RFT_CHAIN_BENDING_FACTOR);
 }
 
 /* ---- command line ---------------------------------------------------------- */
@@ -965,23 +969,43 @@ static cp_status rft_advance(rft_res *R, int td, long nsteps, cp_msg *m)
     return CP_OK;
 }
 
+/* --bending-factor's value: a finite number > 0 (else a usage error) */
+static int rft_bending_factor(const char *v, double *factor)
+{
+    char *end;
+    errno = 0;
+    double F = strtod(v, &end);
+    if (!*v || *end || errno || !isfinite(F) || !(F > 0)) {
+        fprintf(stderr, "chemopost rft: --bending-factor '%s' must be a number > 0 (the "
+                "filament's B = F kappa_b; --map-kappa takes the measured F = %g)\n", v,
+                CP_RFT_CHAIN_BENDING_FACTOR);
+        return EXIT_USAGE;
+    }
+    *factor = F;
+    return 0;
+}
+
 static int rft_body(int argc, char **argv, rft_res *R)
 {
     /* the rft options first; the rest (scenario, --set, --output, --no-plot,
      * --quiet) as for run */
     const char *flow = NULL, *post_name = NULL;
     long snapshot = -1;
-    int snapshot_given = 0, td = 0, npoints = RFT_POINTS;
+    int snapshot_given = 0, td = 0, npoints = RFT_POINTS, map_kappa = 0, factor_given = 0;
+    double bfactor = 1.0; /* B = bfactor kappa_b */
     char **rest = R->rest = calloc((size_t)argc + 1, sizeof *rest);
     int nrest = 0;
     if (!rest) return EXIT_BAD_INPUT;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         int is_flow = strcmp(a, "--flow") == 0, is_snap = strcmp(a, "--snapshot") == 0,
-            is_post = strcmp(a, "--post") == 0, is_points = strcmp(a, "--points") == 0;
+            is_post = strcmp(a, "--post") == 0, is_points = strcmp(a, "--points") == 0,
+            is_bf = strcmp(a, "--bending-factor") == 0;
         if (strcmp(a, "--time-dependent") == 0) {
             td = 1;
-        } else if (is_flow || is_snap || is_post || is_points) {
+        } else if (strcmp(a, "--map-kappa") == 0) {
+            map_kappa = 1;
+        } else if (is_flow || is_snap || is_post || is_points || is_bf) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "chemopost rft: option %s needs a value (see chemopost --help)\n", a);
                 return EXIT_USAGE;
@@ -989,6 +1013,11 @@ static int rft_body(int argc, char **argv, rft_res *R)
             const char *v = argv[++i];
             if (is_flow) flow = v;
             else if (is_post) post_name = v;
+            else if (is_bf) {
+                int brc = rft_bending_factor(v, &bfactor);
+                if (brc) return brc;
+                factor_given = 1;
+            }
             else if (is_points) {
                 char *end;
                 errno = 0;
@@ -1030,6 +1059,12 @@ static int rft_body(int argc, char **argv, rft_res *R)
                 "snapshots in time) exclude each other\n");
         return EXIT_USAGE;
     }
+    if (map_kappa && factor_given) {
+        fprintf(stderr, "chemopost rft: --map-kappa (F = %g, measured) and --bending-factor F "
+                "exclude each other\n", CP_RFT_CHAIN_BENDING_FACTOR);
+        return EXIT_USAGE;
+    }
+    if (map_kappa) bfactor = CP_RFT_CHAIN_BENDING_FACTOR;
     int rc = parse_opts(nrest, rest, 1, &R->o);
     if (rc) return rc;
     const opts o = R->o;
@@ -1130,7 +1165,11 @@ static int rft_body(int argc, char **argv, rft_res *R)
     }
 
     /* the filament: clamped at the floor below the post's anchor */
-    const double L = q->length, B = q->kappa_b, eta = sc->rho0 * sc->nu, eps = q->radius / L;
+    /* B: the post's kappa_b, or mapped (--map-kappa, --bending-factor): only
+     * M0 B enters the filament's shape (RFT.md), so one factor maps both the
+     * chain's bending and its drag */
+    const double L = q->length, B = bfactor * q->kappa_b, eta = sc->rho0 * sc->nu,
+                 eps = q->radius / L;
     cp_rft_params p;
     cp_rft_params_default(&p);
     p.n = npoints;
@@ -1168,6 +1207,10 @@ static int rft_body(int argc, char **argv, rft_res *R)
     }
     const double M0 = p.mobility, t_el = cp_rft_elastic_time(&p);
     const long rows = sc->steps / sc->output_every + 1;
+    if (bfactor != 1.0)
+        printf("bending: B = %g x kappa_b = %g x %g = %g N m^2 (%s)\n", bfactor, bfactor,
+               q->kappa_b, B, map_kappa ? "--map-kappa: the measured 5-bead chain mapping, "
+               "kernels/RFT.md" : "--bending-factor");
     printf("post %s: anchor (%g, %g, %g) m, L = %g m, a = %g m (eps = %.4g), B = %g N m^2, "
            "eta = %g Pa s\n  M0 = %.4g m/(N s), zeta = %g, elastic time L^4/(M0 B) = %.4g s, "
            "eta~ = L^3 U_max/(M0 B) = %.4g\n  %d points, dt = %.4g s (%ld per output interval of "
@@ -1249,7 +1292,8 @@ static int rft_body(int argc, char **argv, rft_res *R)
             {"snapshots_used", td ? (double)R->seq.n : 1.0},
             {"flow_t_first_s", t_first}, {"flow_t_last_s", t_last},
             {"u_max_m_per_s", u_max},
-            {"L_m", L}, {"a_m", q->radius}, {"eps", eps}, {"B_N_m2", B}, {"eta_Pa_s", eta},
+            {"L_m", L}, {"a_m", q->radius}, {"eps", eps}, {"B_N_m2", B},
+            {"kappa_b_N_m2", q->kappa_b}, {"bending_factor", bfactor}, {"eta_Pa_s", eta},
             {"M0_m_per_N_s", M0}, {"zeta", p.zeta}, {"alpha", p.alpha}, {"points", (double)p.n},
             {"dt_s", p.dt}, {"dt_max_s", cp_rft_dt_max(&p)}, {"elastic_time_s", t_el},
             {"anchor_x_m", p.anchor[0]}, {"anchor_y_m", p.anchor[1]}, {"anchor_z_m", p.anchor[2]}};
@@ -1259,6 +1303,9 @@ static int rft_body(int argc, char **argv, rft_res *R)
         if (st == CP_OK)
             st = cp_output_attr_str(R->out, "rft", "flow_mode", td ? "time-dependent" : "frozen", &m);
         if (st == CP_OK) st = cp_output_attr_str(R->out, "rft", "post", q->name, &m);
+        if (st == CP_OK)
+            st = cp_output_attr_str(R->out, "rft", "bending_mapping", map_kappa ? "map-kappa" :
+                                    factor_given ? "bending-factor" : "none (B = kappa_b)", &m);
         if (st == CP_OK)
             st = cp_output_attr_str(R->out, "rft", "about", td ?
                                     "resistive-force theory filament (kernels/rft.h, paper eqs "
