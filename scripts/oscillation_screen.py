@@ -335,6 +335,51 @@ def read_map_csv(path):
     return out
 
 
+# ---- the windows -------------------------------------------------------------------------
+
+LETTER = {"stable": "S", "damped": "D", "highly damped": "h", "oscillatory": "O", "unstable": "U"}
+
+
+def report(rows, kgrid=None):
+    """Text: per site (by distance), the class letter at each kappa_b of the grid (S stable,
+    D damped, h highly damped, O oscillatory, U unstable, ? failed, . not run) and the
+    kappa_b ranges (consecutive grid values) where it oscillates, with their f."""
+    if kgrid is None:
+        kgrid = sorted({r["kappa"] for r in rows})
+    key = lambda k: round(math.log10(k), 6)  # noqa: E731
+    kidx = {key(k): i for i, k in enumerate(kgrid)}
+    sites = sorted({(r["n1"], r["n2"]) for r in rows},
+                   key=lambda s: (math.hypot(*s), math.atan2(s[1], s[0])))
+    by = {}
+    for r in rows:
+        if key(r["kappa"]) in kidx:
+            by[(r["n1"], r["n2"], kidx[key(r["kappa"])])] = r
+    lines = ["classes over kappa_b = %s ... %s pN mm^2 (%d values; S stable, D damped, h highly "
+             "damped, O oscillatory, U unstable, ? failed, . not run)"
+             % (kfmt(kgrid[0]), kfmt(kgrid[-1]), len(kgrid))]
+    for s in sites:
+        seq = ""
+        for i in range(len(kgrid)):
+            r = by.get((s[0], s[1], i))
+            seq += "." if r is None else (LETTER.get(r["cls"], "?") if r["cls"] else "?")
+        wins, i = [], 0
+        while i < len(kgrid):
+            if seq[i] == "O":
+                j = i
+                while j + 1 < len(kgrid) and seq[j + 1] == "O":
+                    j += 1
+                fs = [by[(s[0], s[1], k)]["f"] for k in range(i, j + 1)
+                      if math.isfinite(by[(s[0], s[1], k)]["f"])]
+                wins.append("kappa_b %s-%s (%d) f %s mHz" % (
+                    kfmt(kgrid[i]), kfmt(kgrid[j]), j - i + 1,
+                    ("%.3g-%.3g" % (min(fs), max(fs))) if fs else "?"))
+                i = j + 1
+            else:
+                i += 1
+        lines.append("  (%d,%d) %s  %s" % (s[0], s[1], seq, "; ".join(wins) if wins else "no oscillation"))
+    return "\n".join(lines)
+
+
 # ---- the figure --------------------------------------------------------------------------
 
 def draw_map(theory_rows, sim_rows, path, kgrid=None, sites=None, title=None):
@@ -491,7 +536,18 @@ def main(argv=None):
         th = read_map_csv(a.plot_only)
         sim = read_map_csv(a.sim) if a.sim else None
         fig = a.figure or os.path.splitext(a.plot_only)[0] + ".png"
-        print("figure", draw_map(th, sim, fig))
+        # the grid of --kappa-min/max/--per-decade if the CSV's values lie on it (then
+        # cases not run show as such), else the CSV's own values
+        kg = kappa_grid(a.kappa_min, a.kappa_max, a.per_decade)
+        on = {round(math.log10(k), 6) for k in kg}
+        if any(round(math.log10(r["kappa"]), 6) not in on for r in th):
+            kg = None
+        print(report(th, kg))
+        if sim:
+            print("coupled model (--sim):")
+            print(report(sim))
+        if not a.no_figure:
+            print("figure", draw_map(th, sim, fig, kgrid=kg))
         return 0
     if not a.flow:
         p.error("--flow RUN.h5 is required (or --plot-only CSV)")
@@ -691,6 +747,7 @@ def main(argv=None):
               "command to continue" % (stop["sig"], n_done + n_fail, nrow, csv_path))
         return 130 if stop["sig"] == signal.SIGINT else 143
     nrow = refresh(final=True)
+    print(report(read_map_csv(csv_path), ks))
     el = time.time() - t_start
     print("finished: %d cases run (%d failed) in %.1f min, %d rows in %s"
           % (n_done + n_fail, n_fail, el / 60, nrow, csv_path))
