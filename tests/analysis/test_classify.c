@@ -1,5 +1,8 @@
 /* test_classify.c — cp_classify_post on synthetic tip trajectories, one per
- * class and a few more; monotone behaviour across the thresholds; the
+ * class and a few more; the end-state cases of issue 18 (a limit cycle grown
+ * from rest, a shrinking loop after a still hour, slow and fast decays,
+ * harmonics; the first three are the kinds real runs misclassified under
+ * the old whole-window rules); monotone behaviour across the thresholds; the
  * thresholds table in driver/CLASSIFY.md is the one the code uses.
  *
  * Usage: test_analysis_classify CLASSIFY.md     run the tests
