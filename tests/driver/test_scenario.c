@@ -52,11 +52,13 @@ static void test_default(const char *dir)
     /* tau = 1/2 + 3 nu dt / dx^2 = 0.5 + 3e-6 * 1.67e-3 / 1e-8 = 1.001 exactly as the paper's
      * numbers give it (the paper calls it 1); relative 1e-12 = round-off of 3 products */
     cp_check_rel(s->tau, 1.001, 1e-12, "default: tau = 1.001");
-    cp_check_rel(s->dt, 1.67e-3, 1e-12, "default: dt = 1.67e-3 s");
+    cp_check_rel(s->dt_unscaled, 1.67e-3, 1e-12, "default: dt = 1.67e-3 s before stokes_scale");
+    cp_check_rel(s->dt, 3.34e-3, 1e-12, "default: the run's dt = stokes_scale 2 x 1.67e-3 s");
     cp_check_rel(s->nu, 1e-6, 1e-12, "default: nu");
     cp_check_rel(s->g, 9.81, 1e-12, "default: g");
-    cp_check(s->steps == 2155689, "default: steps = round(3600 / 1.67e-3) = 2155689 (%ld)", s->steps);
-    cp_check(s->output_every == 5988, "default: output every round(10 / 1.67e-3) = 5988 steps (%ld)",
+    /* the main job's fast path: stokes_scale 2, so the step is 2 dt = 3.34e-3 s */
+    cp_check(s->steps == 2155689, "default: steps = round(7200 / 3.34e-3) = 2155689 (%ld)", s->steps);
+    cp_check(s->output_every == 2994, "default: output every round(10 / 3.34e-3) = 2994 steps (%ld)",
              s->output_every);
     int a = cp_scenario_find_post(s, "active"), p = cp_scenario_find_post(s, "passive");
     cp_check(a >= 0 && p >= 0, "default: posts 'active' and 'passive' exist");
@@ -67,7 +69,10 @@ static void test_default(const char *dir)
         cp_check_rel(A->bond, 1.75e-4, 1e-12, "bond 1.75 dx");
         cp_check_rel(A->anchor_height, 1e-4, 1e-12, "anchor height 1 dx");
         cp_check_rel(A->radius, 1.3e-4, 1e-12, "radius 1.3 dx");
-        cp_check_rel(A->kappa_b, 0.057e-18, 1e-12, "kappa_b = 0.057 pN mm^2 = 5.7e-20 N m^2");
+        /* the paper's 0.057 pN mm^2 x the fitted factor F = 46 (CALIBRATION.md) */
+        cp_check_rel(A->kappa_b, 2.622e-18, 1e-12, "kappa_b = 2.622 pN mm^2 = 2.622e-18 N m^2");
+        cp_check_rel(P->tilt, 2.0 * 3.14159265358979323846 / 180.0, 1e-12, "passive post tilt 2 deg");
+        cp_check_rel(A->tilt + 1.0, 1.0, 1e-15, "active post upright (no tilt)");
         cp_check(A->beads == 5, "5 beads");
         cp_check(A->enzyme == cp_scenario_find_enzyme(s, "CAT"), "active post coated with CAT");
         cp_check(P->enzyme == -1, "passive post uncoated");
@@ -87,17 +92,21 @@ static void test_default(const char *dir)
     if (cp_check_ok(cp_scenario_derive(s, &d, &m), &m, "default: derived numbers")) {
         cp_check_rel(cp_derived_get(&d, "tau"), 1.001, 1e-12, "derived tau");
         cp_check_rel(cp_derived_get(&d, "nu_lattice"), 0.501 / 3, 1e-12, "derived nu_lattice = (tau - 1/2)/3");
-        cp_check_rel(cp_derived_get(&d, "D_lattice.H2O2"), 1.4e-9 * 1.67e-3 / 1e-8, 1e-12,
-                     "derived D dt/dx^2 = 2.338e-4");
-        /* Gr = g beta C0 H^3 / nu^2 = 9.81 * 1.67e-4 * 50 * 1e-9 / 1e-12 = 81.9135 */
-        cp_check_rel(cp_derived_get(&d, "Gr.H2O2"), 81.9135, 1e-12, "derived Gr = 81.9135");
-        cp_check_rel(cp_derived_get(&d, "Ma"), 5e-6 * 1.67e-3 / 1e-4 * sqrt(3.0), 1e-12,
+        /* default.ini runs the fast path stokes_scale S = 2 (nu/S, forces/S, dt x S):
+         * every lattice number below is the unscaled one times S (Gr and Re are
+         * those of the scaled flow; Re_unscaled is the physical one) */
+        const double S = 2.0, dts = S * 1.67e-3;
+        cp_check_rel(cp_derived_get(&d, "D_lattice.H2O2"), 1.4e-9 * dts / 1e-8, 1e-12,
+                     "derived D dt/dx^2 = 2 x 2.338e-4");
+        cp_check_rel(cp_derived_get(&d, "Gr.H2O2"), S * 81.9135, 1e-12, "derived Gr = 2 x 81.9135");
+        cp_check_rel(cp_derived_get(&d, "Ma"), 5e-6 * dts / 1e-4 * sqrt(3.0), 1e-12,
                      "derived Ma = U dt/dx sqrt(3)");
-        cp_check_rel(cp_derived_get(&d, "Re"), 5e-6 * 1e-3 / 1e-6, 1e-12, "derived Re = U H / nu = 5e-3");
+        cp_check_rel(cp_derived_get(&d, "Re"), S * 5e-6 * 1e-3 / 1e-6, 1e-12, "derived Re = S U H / nu = 1e-2");
+        cp_check_rel(cp_derived_get(&d, "Re_unscaled"), 5e-6 * 1e-3 / 1e-6, 1e-12,
+                     "derived Re_unscaled = U H / nu = 5e-3");
         cp_check_rel(cp_derived_get(&d, "Pe.H2O2"), 5e-6 * 1e-3 / 1.4e-9, 1e-12, "derived Pe = U H / D");
-        cp_check_rel(cp_derived_get(&d, "g_lattice"), 9.81 * 1.67e-3 * 1.67e-3 / 1e-4, 1e-12,
-                     "derived g dt^2/dx");
-        /* well-mixed half-life V (K_M ln 2 + C0/2) / (5 r_m) with V = 16 mm^3 */
+        cp_check_rel(cp_derived_get(&d, "g_lattice"), 9.81 / S * dts * dts / 1e-4, 1e-12,
+                     "derived g dt^2/dx (g / S)");
         cp_check_rel(cp_derived_get(&d, "t_half.CAT"), 1.6e-8 * (500.0 * log(2.0) + 25.0) / (5 * 9.41e-11), 1e-12,
                      "derived well-mixed t_half (CAT)");
         cp_check(cp_derived_get(&d, "posts") == 2 && cp_derived_get(&d, "species") == 1,
@@ -115,7 +124,7 @@ static void test_default(const char *dir)
     if (cp_check_ok(cp_scenario_load(path, ov, 5, &s, &m), &m, "default.ini with overrides")) {
         cp_check_rel(s->posts[cp_scenario_find_post(s, "passive")].kappa_b, 0.035e-18, 1e-12,
                      "override: passive kappa_b = 0.035 pN mm^2");
-        cp_check_rel(s->posts[cp_scenario_find_post(s, "active")].kappa_b, 0.057e-18, 1e-12,
+        cp_check_rel(s->posts[cp_scenario_find_post(s, "active")].kappa_b, 2.622e-18, 1e-12,
                      "override leaves the other post alone");
         cp_check_rel(s->duration, 60.0, 1e-12, "override: duration = 60 s");
         cp_check(s->chemistry_every == 4, "override: chemistry_every = 4");

@@ -3,7 +3,8 @@
 
   info     every driver/scenarios/*.ini (globbed now, so new files are covered)
            passes `chemopost info` (exit 0, "all checks passed") and runs 1 s of
-           physical time (600 steps) to a finite, complete run file.
+           physical time (600 steps, 300 at stokes_scale 2) to a finite, complete run
+           file.
   upright  fig1.ini for 60 s (--duration; 20 s in the Asan build): the central
            CAT post stays upright (paper Sec. III A: "the active post remains
            upright") while the passive post near the corner is carried by the
@@ -61,8 +62,10 @@ def case_info(a):
         rc, out, err = run(a.exe, "info", f)
         check(rc == 0 and "all checks passed" in out, f"{name}: chemopost info (exit {rc}) {err.strip()[:200]}")
         prefix = os.path.join(a.work, name[:-4])
-        rc, out, err = run(a.exe, "run", f, "--set", "run.duration=1s", "--set", "analysis.transient=0s",
-                           "--set", "run.output_interval=0.5s", "--output", prefix, "--no-plot", "--quiet",
+        # 1.002 s and 0.501 s are whole numbers of steps at dt = 1.67e-3 s and at the
+        # stokes_scale 2 of default.ini (600/300 and 300/150 steps): 3 rows either way
+        rc, out, err = run(a.exe, "run", f, "--set", "run.duration=1.002s", "--set", "analysis.transient=0s",
+                           "--set", "run.output_interval=0.501s", "--output", prefix, "--no-plot", "--quiet",
                            "--threads", "1", timeout=240)
         ok = rc == 0 and os.path.exists(prefix + ".h5")
         if ok:
@@ -139,8 +142,8 @@ def seeded_run(a, name, tilt, threads, duration):
             "--set", "run.output_interval=1s", "--set", "run.snapshot_interval=0s",
             "--set", "run.checkpoint_interval=0s", "--output", prefix, "--no-plot", "--quiet",
             "--threads", str(threads)]
-    if tilt:
-        args += ["--set", f"post passive.tilt={tilt}", "--set", "post passive.tilt_azimuth=135 deg"]
+    # fig1.ini carries the seed itself; the plain run takes it off
+    args += ["--set", f"post passive.tilt={tilt or '0 deg'}", "--set", "post passive.tilt_azimuth=135 deg"]
     rc, out, err = run(a.exe, *args, timeout=280)
     check(rc == 0, f"{name}: fig1.ini {duration}, tilt {tilt or 'none'}, {threads} thread(s) (exit {rc}) "
                    f"{err.strip()[:300]}")
