@@ -340,7 +340,7 @@ def read_map_csv(path):
 LETTER = {"stable": "S", "damped": "D", "highly damped": "h", "oscillatory": "O", "unstable": "U"}
 
 
-def report(rows, kgrid=None):
+def report(rows, kgrid=None, sites=None):
     """Text: per site (by distance), the class letter at each kappa_b of the grid (S stable,
     D damped, h highly damped, O oscillatory, U unstable, ? failed, . not run) and the
     kappa_b ranges (consecutive grid values) where it oscillates, with their f."""
@@ -348,8 +348,9 @@ def report(rows, kgrid=None):
         kgrid = sorted({r["kappa"] for r in rows})
     key = lambda k: round(math.log10(k), 6)  # noqa: E731
     kidx = {key(k): i for i, k in enumerate(kgrid)}
-    sites = sorted({(r["n1"], r["n2"]) for r in rows},
-                   key=lambda s: (math.hypot(*s), math.atan2(s[1], s[0])))
+    if sites is None:
+        sites = sorted({(r["n1"], r["n2"]) for r in rows},
+                       key=lambda s: (math.hypot(*s), math.atan2(s[1], s[0])))
     by = {}
     for r in rows:
         if key(r["kappa"]) in kidx:
@@ -542,12 +543,17 @@ def main(argv=None):
         on = {round(math.log10(k), 6) for k in kg}
         if any(round(math.log10(r["kappa"]), 6) not in on for r in th):
             kg = None
-        print(report(th, kg))
+        # likewise the sites of --sites / --nmax (all 24 by default, by distance)
+        st = sorted(set(site_list(a.sites, a.nmax)),
+                    key=lambda s: (math.hypot(*s), math.atan2(s[1], s[0])))
+        if any((r["n1"], r["n2"]) not in st for r in th + (sim or [])):
+            st = None
+        print(report(th, kg, st))
         if sim:
             print("coupled model (--sim):")
             print(report(sim))
         if not a.no_figure:
-            print("figure", draw_map(th, sim, fig, kgrid=kg))
+            print("figure", draw_map(th, sim, fig, kgrid=kg, sites=st))
         return 0
     if not a.flow:
         p.error("--flow RUN.h5 is required (or --plot-only CSV)")
@@ -747,7 +753,9 @@ def main(argv=None):
               "command to continue" % (stop["sig"], n_done + n_fail, nrow, csv_path))
         return 130 if stop["sig"] == signal.SIGINT else 143
     nrow = refresh(final=True)
-    print(report(read_map_csv(csv_path), ks))
+    print(report(read_map_csv(csv_path), ks,
+                 sorted({(c.n1, c.n2) for c in cases},
+                        key=lambda s: (math.hypot(*s), math.atan2(s[1], s[0])))))
     el = time.time() - t_start
     print("finished: %d cases run (%d failed) in %.1f min, %d rows in %s"
           % (n_done + n_fail, n_fail, el / 60, nrow, csv_path))
