@@ -2,7 +2,7 @@
 # fig3.sh — the paper's Fig. 3 comparison end to end (docs/FIG3.md).
 #
 # usage: driver/scenarios/fig3.sh [-e CHEMOPOST] [-s SIM.ini] [-f FLOW.ini] [-o OUTDIR]
-#                                 [-p POST] [-d DURATION] [-k]
+#                                 [-p POST] [-d DURATION] [-k] [-r RFTOPT]
 #   -e  the program (default build/double/chemopost)
 #   -s  the simulation's scenario, with the passive post (default driver/scenarios/default.ini)
 #   -f  the same scene without the passive post (default driver/scenarios/fig3.ini)
@@ -10,6 +10,9 @@
 #   -p  the passive post (default passive)
 #   -d  physical duration for both runs and the theory, e.g. "1 h" (default: the scenarios')
 #   -k  keep existing run files (skip a run whose .h5 is there)
+#   -r  how the theory's bending modulus B is taken from the post's kappa_b
+#       (default --map-kappa: B = 0.45 kappa_b, the 5-bead chain's deflection
+#       over its drag ratio, kernels/RFT.md; give -r none for B = kappa_b)
 #
 # Steps (each printed before it runs):
 #   0. fig3_compare.py check-ini: FLOW.ini must be SIM.ini without the passive post
@@ -32,7 +35,8 @@ outdir=$top/out/fig3
 post=passive
 dur=
 keep=0
-while getopts e:s:f:o:p:d:k opt; do
+rftopt=--map-kappa
+while getopts e:s:f:o:p:d:kr: opt; do
     case $opt in
     e) exe=$OPTARG ;;
     s) sim_ini=$OPTARG ;;
@@ -41,7 +45,8 @@ while getopts e:s:f:o:p:d:k opt; do
     p) post=$OPTARG ;;
     d) dur=$OPTARG ;;
     k) keep=1 ;;
-    *) sed -n '2,12p' "$0" >&2; exit 2 ;;
+    r) rftopt=$OPTARG ;;
+    *) sed -n '2,16p' "$0" >&2; exit 2 ;;
     esac
 done
 py=/usr/bin/python3
@@ -51,6 +56,7 @@ mkdir -p "$outdir"
 step() { echo "+ $*"; "$@"; }
 
 if [ -n "$dur" ]; then set -- --set "run.duration=$dur"; else set --; fi
+[ "$rftopt" = none ] && rftopt=
 
 step $cmp check-ini "$sim_ini" "$flow_ini"
 if [ "$keep" = 0 ] || [ ! -f "$outdir/flow.h5" ]; then
@@ -60,9 +66,9 @@ if [ "$keep" = 0 ] || [ ! -f "$outdir/sim.h5" ]; then
     step "$exe" run "$sim_ini" "$@" --output "$outdir/sim" --no-plot --quiet --threads 1
 fi
 step "$exe" rft "$sim_ini" "$@" --post "$post" --flow "$outdir/flow.h5" --time-dependent \
-    --output "$outdir/theory" --no-plot
+    $rftopt --output "$outdir/theory" --no-plot
 step "$exe" rft "$sim_ini" "$@" --post "$post" --flow "$outdir/flow.h5" \
-    --output "$outdir/theory_frozen" --no-plot
+    $rftopt --output "$outdir/theory_frozen" --no-plot
 step $cmp probe "$outdir/flow.h5" --at-post "$outdir/theory.h5" --png "$outdir/flow_at_post.png"
 step $cmp summary --sim "$outdir/sim.h5" --theory "$outdir/theory.h5" \
     --frozen "$outdir/theory_frozen.h5" --post "$post" --png "$outdir/fig3_compare.png" \
