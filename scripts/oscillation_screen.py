@@ -191,6 +191,36 @@ def run_order(cases, cheap_below):
                                         level(c), c.ik, c.r, c.n1, c.n2))
 
 
+BORING = ("stable", "unstable")
+
+
+def pick_next(queue, records, a):
+    """--adaptive: take next the queued case whose nearest finished kappa_b neighbours at
+    its site (below and above on the grid) differ in class, or are damped / highly damped /
+    oscillatory / failed (a case with one finished neighbour: if that one is such; with
+    none: always); then the run order of run_order(). Cases between two equal stable or
+    unstable neighbours wait until nothing else is left."""
+    done = {}
+    for rec in records.values():
+        lab = rec.get("analysis", {}).get("label", "none")
+        done.setdefault((rec["n1"], rec["n2"]), []).append((rec["kappa_b_pNmm2"], lab))
+    best, bkey = 0, None
+    for i, c in enumerate(queue):
+        nb = done.get((c.n1, c.n2), [])
+        lo = max((x for x in nb if x[0] < c.kappa), default=None)
+        hi = min((x for x in nb if x[0] > c.kappa), default=None)
+        if lo is None and hi is None:
+            hot = True
+        elif lo is None or hi is None:
+            hot = (lo or hi)[1] not in BORING
+        else:
+            hot = lo[1] != hi[1] or lo[1] not in BORING or hi[1] not in BORING
+        key = (c.n1 < c.n2, not hot, i)
+        if bkey is None or key < bkey:
+            best, bkey = i, key
+    return queue.pop(best)
+
+
 def command(a, c, prefix):
     cmd = [a.exe, "rft", a.scenario, "--flow", a.flow, "--snapshot", a.snapshot,
            "--post", a.post]
@@ -520,6 +550,10 @@ def main(argv=None):
     p.add_argument("--cheap-below", type=float, default=2.5,
                    help="kappa_b (pN mm^2) up to which cases run before the stiffer, costlier "
                    "ones (see the order above)")
+    p.add_argument("--adaptive", action="store_true",
+                   help="run first the queued cases next to a class change or a damped / "
+                   "highly damped / oscillatory case at their site (see pick_next); the grid "
+                   "and the result of each case are the same, only the order changes")
     p.add_argument("--max-cases", type=int, default=0,
                    help="stop after starting this many new cases (0: all)")
     p.add_argument("--figure", help="the figure (default OUT/oscillation_map.png)")
@@ -694,7 +728,7 @@ def main(argv=None):
     try:
         while queue or running:
             while queue and len(running) < a.jobs:
-                c = queue.pop(0)
+                c = pick_next(queue, records, a) if a.adaptive else queue.pop(0)
                 prefix = os.path.join(a.out, "cases", c.name + ".part")
                 for ext in (".h5", ".xmf"):
                     if os.path.exists(prefix + ext):
