@@ -499,8 +499,8 @@ def draw_map(theory_rows, sim_rows, path, kgrid=None, sites=None, title=None):
 
 # ---- main --------------------------------------------------------------------------------
 
-class Stop(Exception):
-    pass
+class Stop(BaseException):
+    """SIGINT / SIGTERM / SIGHUP; not an Exception, so no 'except Exception' swallows it."""
 
 
 def main(argv=None):
@@ -616,8 +616,28 @@ def main(argv=None):
         return 1
     size_mm = [v * 1e3 for v in size_m]
 
+    # the cases run on a copy of the scenario, DIR/scenario.ini, made at the first run:
+    # others may edit the original while a screen runs (rft reads it at every case)
     with open(a.scenario, "rb") as fh:
         scen_text = fh.read()
+    scen_copy = os.path.join(a.out, "scenario.ini")
+    if os.path.isfile(scen_copy):
+        with open(scen_copy, "rb") as fh:
+            copy_text = fh.read()
+        if copy_text != scen_text:
+            print("note: %s differs from %s, the copy the screen's cases use; delete the copy "
+                  "(then --allow-changed reruns every case) to use the new text"
+                  % (a.scenario, scen_copy))
+        scen_text = copy_text
+    elif not a.dry_run:
+        try:
+            os.makedirs(a.out, exist_ok=True)
+            write_atomic(scen_copy, scen_text.decode("utf-8", "replace"))
+        except OSError as e:
+            print("oscillation_screen: output folder '%s': %s" % (a.out, e), file=sys.stderr)
+            return 4
+    scenario_source = a.scenario
+    a.scenario = scen_copy if os.path.isfile(scen_copy) else a.scenario
     fdig = flow_digest(a.flow)
     ks, cases = build_cases(a, size_mm)
     for c in cases:
@@ -626,7 +646,7 @@ def main(argv=None):
         h.update(json.dumps([fdig, a.snapshot, a.post, c.overrides, a.points,
                              a.rft_arg or []]).encode())
         c.hash = h.hexdigest()[:16]
-    config = dict(flow=a.flow, flow_sha256=fdig, snapshot=a.snapshot, scenario=a.scenario,
+    config = dict(flow=a.flow, flow_sha256=fdig, snapshot=a.snapshot, scenario=scenario_source,
                   scenario_sha256=hashlib.sha256(scen_text).hexdigest(), post=a.post,
                   duration=a.duration, transient=a.transient, set=a.set or [],
                   points=a.points, rft_arg=a.rft_arg or [], kappa_grid_pNmm2=ks,
