@@ -169,6 +169,10 @@ def build_cases(a, size_mm):
         for n1, n2 in site_list(a.sites, a.nmax):
             x, y = x0 + n1 * dx_, y0 + n2 * dy_
             r = math.hypot(x - x0, y - y0)
+            # --seed-offset: the anchor moved off the site toward azimuth 135 deg (the
+            # direction of the scenarios' tilt seed), off every mirror line of the scene
+            x -= a.seed_offset * 1e-3 * math.sqrt(0.5)
+            y += a.seed_offset * 1e-3 * math.sqrt(0.5)
             c = Case(ik, k, n1, n2, x, y, r, "kb=%s_n1=%d_n2=%d" % (kfmt(k), n1, n2))
             c.overrides = ["run.duration=%s" % a.duration,
                            "analysis.transient=%s" % a.transient] + list(a.set or []) + [
@@ -533,6 +537,10 @@ def main(argv=None):
     p.add_argument("--transient", default="20min", help="analysis.transient per case")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
                    help="more scenario overrides for every case (repeatable)")
+    p.add_argument("--seed-offset", type=float, default=0.0, metavar="UM",
+                   help="move every anchor this many um toward azimuth 135 deg: a seed off the "
+                   "scene's mirror lines (rft starts the filament straight up and ignores "
+                   "[post] tilt; on a mirror line only round-off breaks the symmetry)")
     p.add_argument("--points", type=int, default=21,
                    help="centreline points of the RFT filament (chemopost rft --points; its own "
                    "default is 41, 0 = leave it to rft). 21 costs 2-4x less: tip and mode "
