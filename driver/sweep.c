@@ -227,7 +227,15 @@ typedef struct {
     int post; /* index into the case's posts */
     char label[32], rule[64];
     double f_mHz, df_mHz, peak_share, n_extrema, decay_ratio, amp_max, h_end, wall_gap_end;
+    double tail[8]; /* the TAIL_KEYS attributes, in order */
 } sw_result;
+
+/* The further /analysis attributes the end-state rules read (driver/CLASSIFY.md),
+ * kept as the last summary columns so that tests/analysis/analysis_reclassify
+ * can re-judge a summary without the case files. */
+static const char *const TAIL_KEYS[8] = {"drift_end", "n_swings", "t_onset_s", "amp_tail",
+                                         "sustain", "growth_tail", "decay_cycle",
+                                         "peak_share_window"};
 
 typedef enum { CASE_NEW = 0, CASE_PARTIAL, CASE_RUNNING, CASE_DONE, CASE_FAILED, CASE_STOPPED } sw_state;
 
@@ -1157,6 +1165,7 @@ static int read_results(const sw_run *r, sw_case *k, char *why, size_t nwhy)
         x->amp_max = attr_f64(g, "amp_max");
         x->h_end = attr_f64(g, "h_end");
         x->wall_gap_end = attr_f64(g, "wall_gap_end");
+        for (int i = 0; i < 8; i++) x->tail[i] = attr_f64(g, TAIL_KEYS[i]);
         H5Gclose(g);
         k->nres++;
     }
@@ -1167,13 +1176,15 @@ static int read_results(const sw_run *r, sw_case *k, char *why, size_t nwhy)
 }
 
 /* ---- the summary: CSV and HDF5, rewritten atomically ----------------------------- */
-#define NCOLS 20
+#define NCOLS 28
 static const char *const COLS[NCOLS] = {
     "case", "x", "y", "label", "frequency_mHz", "unit", "panel", "df_mHz", "rule", "post",
     "file", "status", "n1", "n2", "peak_share", "n_extrema", "decay_ratio", "amp_max", "h_end",
-    "wall_gap_end"};
+    "wall_gap_end", /* then TAIL_KEYS */ "drift_end", "n_swings", "t_onset_s", "amp_tail",
+    "sustain", "growth_tail", "decay_cycle", "peak_share_window"};
 /* 1 = numeric column */
-static const int NUMERIC[NCOLS] = {0, 1, 1, 0, 1, 0, 0, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
+static const int NUMERIC[NCOLS] = {0, 1, 1, 0, 1, 0, 0, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1,
+                                   1, 1, 1, 1, 1, 1, 1, 1};
 
 typedef struct {
     char *v[NCOLS]; /* as text */
@@ -1273,6 +1284,7 @@ static int build_rows(const sw_run *r, sw_row **out)
                 row_num(w, 17, x ? x->amp_max : NAN);
                 row_num(w, 18, x ? x->h_end : NAN);
                 row_num(w, 19, x ? x->wall_gap_end : NAN);
+                for (int i = 0; i < 8; i++) row_num(w, 20 + i, x ? x->tail[i] : NAN);
                 n++;
             }
         }
