@@ -489,36 +489,47 @@ static void analyse(const cp_scenario *sc, cp_output *out, const char *h5path, i
         if (!t || !xyz[0] || !xyz[1] || !xyz[2]) {
             printf("  post %s: cannot read its time series back from %s\n", q->name, h5path);
         } else {
-            cp_spectrum spec;
-            memset(&spec, 0, sizeof spec);
-            cp_spectrum_opts so = cp_spectrum_defaults();
-            so.skip_s = sc->transient;
-            cp_status s1 = cp_spectrum_compute(xyz[2], (size_t)n, sc->output_interval, &so, &spec, &m);
-            if (s1 != CP_OK) printf("  post %s: no spectrum: %s\n", q->name, m.text);
             cp_tip_series ts = {t, xyz[0], xyz[1], xyz[2], (size_t)n, q->length,
                                 {q->x, q->y, q->anchor_height},
                                 {sc->size[0], sc->size[1], sc->size[2]}, sc->transient};
             cp_post_class pc;
             cp_status s2 = cp_classify_post(&ts, NULL, &pc, &m);
+            /* the spectrum the rules used: from the motion's onset on (a still
+             * stretch before it dilutes the peak, driver/CLASSIFY.md); this
+             * call adds only the peak amplitude */
+            cp_spectrum spec;
+            memset(&spec, 0, sizeof spec);
+            cp_spectrum_opts so = cp_spectrum_defaults();
+            so.skip_s = sc->transient + (s2 == CP_OK ? pc.m.t_onset : 0.0);
+            cp_msg m1;
+            cp_status s1 = cp_spectrum_compute(xyz[2], (size_t)n, sc->output_interval, &so, &spec, &m1);
+            if (s1 != CP_OK) printf("  post %s: no spectrum: %s\n", q->name, m1.text);
             if (s2 != CP_OK) {
                 printf("  post %s: not classified: %s\n", q->name, m.text);
                 cp_output_attr_str(out, grp, "label", "none", NULL);
                 cp_output_attr_str(out, grp, "reason", m.text, NULL);
             } else {
-                double f = s1 == CP_OK && spec.has_peak ? spec.f_peak : NAN;
-                double res = s1 == CP_OK ? spec.resolution : pc.m.resolution;
-                printf("  post %s: %s (rule %s), f = %.4g mHz (resolution %.3g mHz), peak share %.3g\n"
-                       "    %s\n", q->name, cp_mode_name(pc.mode), pc.rule, f * 1e3, res * 1e3,
-                       s1 == CP_OK ? spec.peak_share : 0.0, pc.reason);
                 const cp_post_metrics *mm = &pc.m;
+                double f = mm->has_peak ? mm->f_peak : NAN;
+                printf("  post %s: %s (rule %s), f = %.4g mHz (resolution %.3g mHz), peak share %.3g"
+                       " (from %.0f s after the transient)\n    %s\n", q->name,
+                       cp_mode_name(pc.mode), pc.rule, f * 1e3, mm->resolution * 1e3,
+                       mm->peak_share, mm->t_onset, pc.reason);
                 struct { const char *k; double v; } a[] = {
-                    {"f_mHz", f * 1e3}, {"resolution_mHz", res * 1e3},
-                    {"peak_share", s1 == CP_OK ? spec.peak_share : NAN},
+                    {"f_mHz", f * 1e3}, {"resolution_mHz", mm->resolution * 1e3},
+                    {"peak_share", mm->peak_share},
                     {"peak_amp_m", s1 == CP_OK ? spec.peak_amp : NAN},
+                    {"peak_share_window", mm->peak_share_window},
                     {"n_window", (double)mm->n_window}, {"t_window_s", mm->t_window},
-                    {"n_extrema", (double)mm->n_extrema}, {"n_cycles", mm->n_cycles},
+                    {"t_onset_s", mm->t_onset}, {"period_s", mm->period},
+                    {"n_extrema", (double)mm->n_extrema}, {"n_swings", (double)mm->n_swings},
+                    {"n_cycles", mm->n_cycles},
                     {"amp_max", mm->amp_max}, {"amp_first", mm->amp_first},
-                    {"amp_last", mm->amp_last}, {"decay_fit", mm->decay_fit},
+                    {"amp_last", mm->amp_last}, {"decay_cycle", mm->decay_cycle},
+                    {"decay_fit", mm->decay_fit},
+                    {"amp_env_max", mm->amp_env_max}, {"amp_tail", mm->amp_tail},
+                    {"sustain", mm->sustain}, {"growth_tail", mm->growth_tail},
+                    {"n_tail", (double)mm->n_tail},
                     {"decay_ratio", mm->decay_ratio}, {"h_end", mm->h_end},
                     {"wall_gap_end", mm->wall_gap_end}, {"drift_end", mm->drift_end},
                     {"bend_end", mm->bend_end}, {"lateral_amp", mm->lateral_amp},
