@@ -44,7 +44,8 @@ def from_sweep(spec):
                 continue
             if not r.get("n1") or not r.get("n2"):
                 continue
-            f_mhz = float(r["f_mHz"]) if r.get("f_mHz") not in (None, "", "nan") else math.nan
+            fv = r.get("f_mHz", r.get("frequency_mHz"))
+            f_mhz = float(fv) if fv not in (None, "", "nan") else math.nan
             out.append(row(float(kappa), int(float(r["n1"])), int(float(r["n2"])), r["label"],
                            r.get("rule", ""), f_mhz, f"{path}:{r.get('case', '')}"))
     return out
