@@ -440,6 +440,8 @@ static cp_status write_snapshot(run_ctx *r, cp_msg *msg)
 
 static cp_status save_ckpt(run_ctx *r, const char *path, const char *hash_text, cp_msg *msg)
 {
+    /* the run file on disk first holds every row the checkpoint counts (a restart cuts to them) */
+    CP_TRY(cp_output_flush(r->out, msg));
     cp_sim_counts cnt = {cp_output_rows(r->out), cp_output_frames(r->out),
                          cp_output_snapshots(r->out)};
     return cp_sim_save(&r->sim, path, hash_text, &cnt, msg);

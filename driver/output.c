@@ -7,6 +7,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +22,8 @@
 #endif
 
 #define PATH_MAX_ 4096
+/* at most this share of the wall time goes to publishing rows (cp_output_append_row) */
+#define PUBLISH_SHARE 0.02
 
 struct cp_output {
     char path[PATH_MAX_], xmf[PATH_MAX_ + 8], h5name[PATH_MAX_];
@@ -45,14 +48,24 @@ struct cp_output {
     long snaps;
     char **snap_xml;
     long cap_snaps;
-    /* a new file is built under this name and renamed to path after its first
-     * complete flush (publish): a run killed while creating its file leaves any
-     * earlier file of that name intact and never a half-written one */
-    char creating[PATH_MAX_ + 16];
+    /* The file lives in memory (HDF5's core driver, no backing store) and is
+     * never written in place on disk: publish() writes its whole image to
+     * PATH.tmp, fsyncs it and renames it over PATH, so a kill at any moment
+     * leaves the previous image or the new one (driver/README.md, crash
+     * consistency). */
+    char tmp[PATH_MAX_ + 16], mem[PATH_MAX_ + 16]; /* PATH.tmp; the label of the file in memory */
+    void *img;          /* the image buffer, reused */
+    size_t img_cap;
+    int publishable;    /* the file is complete enough to be published (not a failed create/rebuild) */
+    int published;      /* PATH holds an image of this run (the first publish prunes old snapshots) */
+    int dirty;          /* changed since the last publish */
+    double t_pub, pub_cost; /* end and duration (s) of the last publish, for the row policy */
+    long pub_rows, pub_frames; /* counts in the image on disk */
     long lost; /* snapshots of the checkpoint unreadable at a restart */
 };
 
 static cp_status publish(cp_output *o, long keep, cp_msg *msg);
+static double now_s(void);
 static int fsync_path(const char *path);
 static void prune_snapshots(const cp_output *o, long keep);
 
@@ -266,6 +279,15 @@ static hid_t file_access(int latest)
     return fapl;
 }
 
+/* The run file's access: in memory (core driver, 1 MiB increments, no backing
+ * store): nothing reaches the disk but the whole images publish() writes. */
+static hid_t run_file_access(int latest)
+{
+    hid_t fapl = file_access(latest);
+    H5Pset_fapl_core(fapl, (size_t)1 << 20, 0);
+    return fapl;
+}
+
 /* links of the root group in creation order (for viewers that list them so) */
 static hid_t file_create(void)
 {
@@ -417,6 +439,18 @@ void cp_output_sibling(const char *path, const char *suffix, char *out, size_t n
 
 static cp_status write_xmf(cp_output *o, cp_msg *msg);
 
+/* the temporary names a killed writer can leave: PATH.tmp (publish) and those
+ * of earlier versions (.creating.tmp, .restart.tmp); never read, removed */
+static void unlink_leftovers(const char *path)
+{
+    static const char *const ext[] = {".tmp", ".creating.tmp", ".restart.tmp"};
+    for (int i = 0; i < 3; i++) {
+        char p[PATH_MAX_ + 32];
+        snprintf(p, sizeof p, "%s%s", path, ext[i]);
+        unlink(p);
+    }
+}
+
 /* A new output object for path: names, geometry and the posts of in (their
  * bead counts must be >= 1). The file itself is the caller's to open. */
 static cp_status output_new(const char *path, const cp_output_info *in, cp_output **out,
@@ -427,6 +461,8 @@ static cp_status output_new(const char *path, const cp_output_info *in, cp_outpu
     if (!o) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
     o->file = o->pos_value = o->pos_step = o->pos_time = -1;
     snprintf(o->path, sizeof o->path, "%s", path);
+    snprintf(o->tmp, sizeof o->tmp, "%s.tmp", path);
+    snprintf(o->mem, sizeof o->mem, "%s.inmemory", path);
     cp_output_sibling(path, ".xmf", o->xmf, sizeof o->xmf);
     const char *base = strrchr(path, '/');
     snprintf(o->h5name, sizeof o->h5name, "%s", base ? base + 1 : path);
@@ -479,25 +515,20 @@ cp_status cp_output_create(cp_output **out, const char *path, const cp_output_in
     cp_output *o;
     CP_TRY(output_new(path, in, &o, msg));
 
-    hid_t fapl = file_access(in->libver_latest), fcpl = file_create();
-    snprintf(o->creating, sizeof o->creating, "%s.creating.tmp", path);
-    o->file = H5Fcreate(o->creating, H5F_ACC_TRUNC, fcpl, fapl);
+    hid_t fapl = run_file_access(in->libver_latest), fcpl = file_create();
+    unlink_leftovers(path);
+    o->file = H5Fcreate(o->mem, H5F_ACC_TRUNC, fcpl, fapl); /* in memory: the name is a label */
     H5Pclose(fapl);
     H5Pclose(fcpl);
-    cp_status s = o->file < 0 ? h5_fail(msg, o->creating, "creating the file") : CP_OK;
+    cp_status s = o->file < 0 ? h5_fail(msg, path, "creating the file (in memory)") : CP_OK;
     if (s == CP_OK) s = write_root(o, in, msg);
     if (s == CP_OK && o->n_posts > 0) s = write_h5md(o, in, msg);
-    if (s == CP_OK && H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0)
-        s = h5_fail(msg, path, "flushing");
     if (s == CP_OK) s = write_xmf(o, msg);
     if (s != CP_OK) {
-        char tmp[sizeof o->creating];
-        snprintf(tmp, sizeof tmp, "%s", o->creating);
-        o->creating[0] = 0; /* not published */
-        cp_output_close(&o, NULL);
-        unlink(tmp);
+        cp_output_close(&o, NULL); /* not publishable: nothing reaches the disk */
         return s;
     }
+    o->publishable = o->dirty = 1; /* PATH is replaced by the first publish */
     *out = o;
     return CP_OK;
 }
@@ -543,7 +574,7 @@ cp_status cp_output_define_timeseries(cp_output *o, const cp_output_column *cols
     }
     if (g >= 0) H5Gclose(g);
     CP_H5(e, "creating /timeseries");
-    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
+    o->dirty = 1;
     return CP_OK;
 }
 
@@ -555,7 +586,12 @@ cp_status cp_output_append_row(cp_output *o, const double *values, cp_msg *msg)
         CP_H5(append(o->cols[i], H5T_NATIVE_DOUBLE, 1, NULL, (hsize_t)o->rows, &values[i]),
                 "appending a time-series row");
     o->rows++;
-    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
+    o->dirty = 1;
+    /* Published now unless that would spend more than PUBLISH_SHARE of the wall
+     * time since the last publish (each one rewrites the whole file: publishing
+     * every row of a long run with rows every few milliseconds, as in the tests,
+     * would cost O(rows^2)); the rows held back are the segment a kill can lose. */
+    if (o->published && now_s() - o->t_pub < o->pub_cost / PUBLISH_SHARE) return CP_OK;
     return publish(o, o->snaps, msg);
 }
 
@@ -573,13 +609,13 @@ cp_status cp_output_write_beads(cp_output *o, long step, double time, const doub
     CP_H5(append(o->pos_time, H5T_NATIVE_DOUBLE, 1, NULL, (hsize_t)o->frames, &time),
             "appending bead positions");
     o->frames++;
+    o->dirty = 1;
     return CP_OK;
 }
 
 cp_status cp_output_flush(cp_output *o, cp_msg *msg)
 {
     if (!o) return cp_fail(msg, CP_ERR_STATE, "output: NULL");
-    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing");
     return publish(o, o->snaps, msg);
 }
 
@@ -587,6 +623,7 @@ long cp_output_rows(const cp_output *o) { return o ? o->rows : 0; }
 long cp_output_snapshots(const cp_output *o) { return o ? o->snaps : 0; }
 long cp_output_frames(const cp_output *o) { return o ? o->frames : 0; }
 long cp_output_lost_snapshots(const cp_output *o) { return o ? o->lost : 0; }
+long cp_output_published_rows(const cp_output *o) { return o ? o->pub_rows : 0; }
 const char *cp_output_xdmf_path(const cp_output *o) { return o ? o->xmf : NULL; }
 const char *cp_output_snapshot_dir(const cp_output *o) { return o ? o->snapdir : NULL; }
 
@@ -918,19 +955,24 @@ cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_outp
         o->cap_snaps = cap;
     }
     CP_TRY(write_snap_file(o, o->snaps, step, time, f, nf, bead_pos, msg));
-    if (snap_link(o, o->file, o->snaps) < 0 || H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) {
-        /* (disk full, say) the reason first, then try to remove the link again. The
-         * snapshot file is complete and stays: a link that did reach the disk
-         * refers to a whole snapshot */
-        char what[PATH_MAX_ + 64], full[48];
+    if (snap_link(o, o->file, o->snaps) < 0) {
+        char what[PATH_MAX_ + 64];
         snprintf(what, sizeof what, "linking snapshot file '%s/%06ld.h5'", o->snapdir, o->snaps);
-        cp_status s = h5_fail(msg, o->path, what);
-        snprintf(full, sizeof full, "fields/%06ld", o->snaps);
-        if (H5Ldelete(o->file, full, H5P_DEFAULT) >= 0) H5Fflush(o->file, H5F_SCOPE_GLOBAL);
-        H5Eclear2(H5E_DEFAULT);
-        return s;
+        return h5_fail(msg, o->path, what);
     }
-    CP_TRY(publish(o, o->snaps + 1, msg));
+    o->dirty = 1;
+    cp_status ps = publish(o, o->snaps + 1, msg);
+    if (ps != CP_OK) {
+        /* (disk full, say) the image on disk is the previous one; the link is taken
+         * out of the file in memory again, so that the number is reused. The
+         * snapshot file is complete and stays (the folder may hold one file more
+         * than the links) */
+        char full[48];
+        snprintf(full, sizeof full, "fields/%06ld", o->snaps);
+        H5Ldelete(o->file, full, H5P_DEFAULT);
+        H5Eclear2(H5E_DEFAULT);
+        return ps;
+    }
     char ref[PATH_MAX_ + 32];
     snprintf(ref, sizeof ref, "%s/%06ld.h5", o->snapname, o->snaps);
     char *xml = snap_xml(o, o->snaps, time, f, nf, ref);
@@ -948,13 +990,11 @@ cp_status cp_output_close(cp_output **op, cp_msg *msg)
     if (o->pos_value >= 0) H5Dclose(o->pos_value);
     if (o->pos_step >= 0) H5Dclose(o->pos_step);
     if (o->pos_time >= 0) H5Dclose(o->pos_time);
-    if (o->file >= 0) {
-        if (H5Fflush(o->file, H5F_SCOPE_GLOBAL) < 0) s = h5_fail(msg, o->path, "flushing");
-        if (H5Fclose(o->file) < 0 && s == CP_OK) s = h5_fail(msg, o->path, "closing");
-    }
-    /* even after a failed flush: what the file holds is the run's only copy */
-    cp_status sp = publish(o, o->snaps, msg);
-    if (s == CP_OK) s = sp;
+    /* the last image (also after an earlier failure: it may fit now) */
+    if (o->file >= 0 && o->publishable) s = publish(o, o->snaps, msg);
+    if (o->file >= 0 && H5Fclose(o->file) < 0 && s == CP_OK) s = h5_fail(msg, o->path, "closing");
+    H5Eclear2(H5E_DEFAULT);
+    free(o->img);
     for (long i = 0; i < o->snaps; i++) free(o->snap_xml[i]);
     free(o->snap_xml);
     free(o->cols);
@@ -994,6 +1034,7 @@ static cp_status set_attr(cp_output *o, const char *group, const char *name, con
     if (e >= 0) e = s ? attr_str(g, name, s) : attr_f64(g, name, v);
     H5Gclose(g);
     CP_H5(e, "writing an attribute");
+    o->dirty = 1;
     return CP_OK;
 }
 
@@ -1080,12 +1121,12 @@ static int read_snap_file(const cp_output *o, long idx, double *time, snap_scan 
 }
 
 /* ---- reopen, crash-safe -----------------------------------------------------
- * The run file is never modified in place at a restart: it is rebuilt into
- * PATH.restart.tmp (root attributes, every root object but /fields copied,
- * /fields rebuilt as links to the checkpoint's snapshot files, time series
- * and trajectories cut to the checkpoint's counts), synced, and renamed over
- * PATH; then the snapshot files after the checkpoint are removed. A kill at
- * any moment leaves either the old file or the new one.
+ * The run file on disk is never modified at a restart: it is read and rebuilt
+ * in memory (root attributes, every root object but /fields copied, /fields
+ * rebuilt as links to the checkpoint's snapshot files, time series and
+ * trajectories cut to the checkpoint's counts), then published over PATH
+ * (tmp + fsync + rename); then the snapshot files after the checkpoint are
+ * removed. A kill at any moment leaves either the old file or the new one.
  * (Truncating and deleting in place was not safe: a SIGKILL during it, or
  * during the first writes after it that reuse the freed space, lost
  * snapshots the checkpoint counts — seen in CI, tests/run run_faults_kills.)
@@ -1266,38 +1307,138 @@ static int fsync_path(const char *path)
     return err;
 }
 
-/* The first complete flush of a new run file: rename it into place. Then the
- * snapshot files numbered >= keep (those of an earlier run of this name, whose
- * run file has just been replaced) are removed. */
+/* monotonic wall-clock seconds (the publish policy) */
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* write n bytes to a new file path and fsync it; 0 or an errno */
+static int write_synced(const char *path, const void *buf, size_t n)
+{
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) return errno;
+    int err = 0;
+    for (size_t done = 0; !err && done < n;) {
+        ssize_t k = write(fd, (const char *)buf + done, n - done);
+        if (k < 0 && errno != EINTR) err = errno;
+        else if (k > 0) done += (size_t)k;
+    }
+    if (!err && fsync(fd) != 0 && errno != EINVAL) err = errno;
+    if (close(fd) != 0 && !err) err = errno;
+    return err;
+}
+
+/* Bob Jenkins' lookup3 hash (hashlittle, byte by byte): HDF5's metadata checksum */
+#define CP_ROT(x, k) (((x) << (k)) | ((x) >> (32 - (k))))
+static uint32_t lookup3(const unsigned char *k, size_t n)
+{
+    uint32_t a, b, c;
+    a = b = c = 0xdeadbeefu + (uint32_t)n;
+    for (; n > 12; n -= 12, k += 12) {
+        a += k[0] | (uint32_t)k[1] << 8 | (uint32_t)k[2] << 16 | (uint32_t)k[3] << 24;
+        b += k[4] | (uint32_t)k[5] << 8 | (uint32_t)k[6] << 16 | (uint32_t)k[7] << 24;
+        c += k[8] | (uint32_t)k[9] << 8 | (uint32_t)k[10] << 16 | (uint32_t)k[11] << 24;
+        a -= c; a ^= CP_ROT(c, 4);  c += b;
+        b -= a; b ^= CP_ROT(a, 6);  a += c;
+        c -= b; c ^= CP_ROT(b, 8);  b += a;
+        a -= c; a ^= CP_ROT(c, 16); c += b;
+        b -= a; b ^= CP_ROT(a, 19); a += c;
+        c -= b; c ^= CP_ROT(b, 4);  b += a;
+    }
+    if (n == 0) return c;
+    uint32_t w[3] = {0, 0, 0};
+    for (size_t i = 0; i < n; i++) w[i / 4] |= (uint32_t)k[i] << (8 * (i % 4));
+    a += w[0];
+    b += w[1];
+    c += w[2];
+    c ^= b; c -= CP_ROT(b, 14);
+    a ^= c; a -= CP_ROT(c, 11);
+    b ^= a; b -= CP_ROT(a, 25);
+    c ^= b; c -= CP_ROT(b, 16);
+    a ^= c; a -= CP_ROT(c, 4);
+    b ^= a; b -= CP_ROT(a, 14);
+    c ^= b; c -= CP_ROT(b, 24);
+    return c;
+}
+#undef CP_ROT
+
+/* HDF5 1.10.8's H5Fget_file_image clears the superblock's status flags in the
+ * image (so that it opens as a closed file) but keeps the checksum computed
+ * with them: a version 2 or 3 superblock then fails "incorrect metadata
+ * checksum" (measured: flags 1 in the checksum, 0 in the image). The checksum
+ * of the image's superblock (signature 8, version, offset and length sizes,
+ * flags, 4 addresses) is computed again here. */
+static void image_fix_superblock(unsigned char *img, size_t n)
+{
+    if (n < 12 || memcmp(img, "\211HDF\r\n\032\n", 8) != 0 || (img[8] != 2 && img[8] != 3)) return;
+    const size_t len = 12 + 4 * (size_t)img[9];
+    if (len + 4 > n) return;
+    const uint32_t sum = lookup3(img, len);
+    for (int i = 0; i < 4; i++) img[len + (size_t)i] = (unsigned char)(sum >> (8 * i));
+}
+
+/* Publish: the whole image of the in-memory file to PATH.tmp, fsynced, renamed
+ * over PATH, the folder fsynced. A kill leaves the previous image or this one,
+ * never a mix (HDF5 1.10 updating a file in place could: a kill inside a flush
+ * left "truncated file" or "incorrect metadata checksum", issue 19). After the
+ * first publish the snapshot files numbered >= keep (an earlier run of this
+ * name, whose run file has just been replaced) are removed. On failure (disk
+ * full) the .tmp is removed and PATH keeps the previous image. */
 static cp_status publish(cp_output *o, long keep, cp_msg *msg)
 {
-    if (!o->creating[0]) return CP_OK;
-    int err = fsync_path(o->creating);
-    if (err) return cp_fail(msg, CP_ERR_IO, "run file '%s': syncing failed: %s", o->creating, strerror(err));
-    if (rename(o->creating, o->path) != 0)
-        return cp_fail(msg, CP_ERR_IO, "run file: renaming '%s' to '%s' failed: %s", o->creating,
-                       o->path, strerror(errno));
-    o->creating[0] = 0;
+    if (!o->publishable || (o->published && !o->dirty)) return CP_OK;
+    const double t0 = now_s();
+    CP_H5(H5Fflush(o->file, H5F_SCOPE_GLOBAL), "flushing (in memory)");
+    ssize_t n = H5Fget_file_image(o->file, NULL, 0);
+    CP_H5(n, "taking the file image");
+    if ((size_t)n > o->img_cap) {
+        void *p = realloc(o->img, (size_t)n + ((size_t)n >> 2));
+        if (!p) return cp_fail(msg, CP_ERR_NOMEM, "output: out of memory for the file image");
+        o->img = p;
+        o->img_cap = (size_t)n + ((size_t)n >> 2);
+    }
+    CP_H5(H5Fget_file_image(o->file, o->img, (size_t)n), "taking the file image");
+    image_fix_superblock(o->img, (size_t)n);
+    int err = write_synced(o->tmp, o->img, (size_t)n);
+    if (!err && rename(o->tmp, o->path) != 0) err = errno;
+    if (err) {
+        unlink(o->tmp);
+        return cp_fail(msg, CP_ERR_IO, "run file '%s': writing it (as '%s') failed: %s", o->path,
+                       o->tmp, strerror(err));
+    }
     char dir[PATH_MAX_];
     dir_of(o->path, dir, sizeof dir);
-    fsync_path(dir); /* some file systems refuse fsync on folders; the rename happened */
-    prune_snapshots(o, keep);
+    fsync_path(dir); /* the rename; some file systems refuse fsync on folders */
+    o->dirty = 0;
+    o->pub_rows = o->rows;
+    o->pub_frames = o->frames;
+    o->t_pub = now_s();
+    o->pub_cost = o->t_pub - t0;
+    if (!o->published) {
+        o->published = 1;
+        prune_snapshots(o, keep);
+    }
     return CP_OK;
 }
 
-/* Rebuild path into tmp, cut to the counts; index the kept snapshots in o. */
-static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const cp_output_info *in,
+/* Rebuild path into a new file in memory (o->file), cut to the counts; index
+ * the kept snapshots in o. */
+static cp_status rebuild(cp_output *o, const char *path, const cp_output_info *in,
                          const cp_output_column *cols, int ncols, long rows, long frames,
                          long snapshots, cp_msg *msg)
 {
+    const char *tmp = o->mem; /* the in-memory file's label */
     hid_t src = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
     if (src < 0) return h5_fail(msg, path, "opening the file to continue it");
-    hid_t fapl = file_access(in->libver_latest), fcpl = file_create();
-    hid_t dst = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
+    hid_t fapl = run_file_access(in->libver_latest), fcpl = file_create();
+    hid_t dst = o->file = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
     H5Pclose(fapl);
     H5Pclose(fcpl);
     cp_status s = CP_OK;
-    if (dst < 0) s = h5_fail(msg, tmp, "creating the continued run file");
+    if (dst < 0) s = h5_fail(msg, tmp, "creating the continued run file (in memory)");
     hid_t sr = -1, dr = -1;
     if (s == CP_OK) {
         sr = H5Gopen2(src, "/", H5P_DEFAULT);
@@ -1405,10 +1546,6 @@ static cp_status rebuild(cp_output *o, const char *path, const char *tmp, const 
             }
         }
     }
-    if (dst >= 0) {
-        if (s == CP_OK && H5Fflush(dst, H5F_SCOPE_GLOBAL) < 0) s = h5_fail(msg, tmp, "flushing");
-        if (H5Fclose(dst) < 0 && s == CP_OK) s = h5_fail(msg, tmp, "closing");
-    }
     return s;
 }
 
@@ -1422,34 +1559,24 @@ cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_in
     h5_start();
     cp_output *o;
     CP_TRY(output_new(path, in, &o, msg));
-    char tmp[PATH_MAX_ + 16];
-    snprintf(tmp, sizeof tmp, "%s.restart.tmp", path);
-    unlink(tmp); /* a rebuild killed before its rename */
-    cp_status s = rebuild(o, path, tmp, in, cols, ncols, rows, frames, snapshots, msg);
+    unlink_leftovers(path);
+    cp_status s = rebuild(o, path, in, cols, ncols, rows, frames, snapshots, msg);
+    /* the rebuilt file replaces path whole (publish); only then are the snapshot
+     * files after the checkpoint removed: they belong to the part of the run
+     * that is repeated now, and until the rename the old run file links them */
     if (s == CP_OK) {
-        int err = fsync_path(tmp);
-        if (err) s = cp_fail(msg, CP_ERR_IO, "run file '%s': syncing failed: %s", tmp, strerror(err));
+        o->publishable = o->dirty = 1;
+        o->published = 1; /* path is this run's: publish prunes nothing itself */
+        o->rows = rows;
+        o->frames = frames;
+        s = publish(o, snapshots, msg);
     }
-    if (s == CP_OK && rename(tmp, path) != 0)
-        s = cp_fail(msg, CP_ERR_IO, "run file: renaming '%s' to '%s' failed: %s", tmp, path,
-                    strerror(errno));
     if (s != CP_OK) {
-        unlink(tmp);
+        o->publishable = 0; /* path stays as it was */
         cp_output_close(&o, NULL);
         return s;
     }
-    char dir[PATH_MAX_];
-    dir_of(path, dir, sizeof dir);
-    fsync_path(dir); /* some file systems refuse fsync on folders; the rename happened */
-    /* the snapshot files after the checkpoint belong to the part of the run that
-     * is repeated now: removed (only after the rename, so that a kill before it
-     * leaves the old run file with every file it links) */
     prune_snapshots(o, snapshots);
-    /* continue the rebuilt file */
-    hid_t fapl = file_access(in->libver_latest);
-    o->file = H5Fopen(path, H5F_ACC_RDWR, fapl);
-    H5Pclose(fapl);
-    if (o->file < 0) s = h5_fail(msg, path, "opening the file to continue it");
     o->cols = calloc((size_t)ncols, sizeof *o->cols);
     if (s == CP_OK && !o->cols) s = cp_fail(msg, CP_ERR_NOMEM, "output: out of memory");
     for (int i = 0; s == CP_OK && i < ncols; i++) {
@@ -1459,7 +1586,6 @@ cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_in
         if (o->cols[i] < 0) s = h5_fail(msg, path, "opening a time series");
         else o->ncols++;
     }
-    o->rows = rows;
     if (s == CP_OK && o->n_posts > 0) {
         o->pos_value = H5Dopen2(o->file, "particles/posts/position/value", H5P_DEFAULT);
         o->pos_step = H5Dopen2(o->file, "particles/posts/position/step", H5P_DEFAULT);
@@ -1467,7 +1593,6 @@ cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_in
         if (o->pos_value < 0 || o->pos_step < 0 || o->pos_time < 0)
             s = h5_fail(msg, path, "opening /particles/posts/position");
     }
-    o->frames = frames;
     if (s == CP_OK) s = write_xmf(o, msg);
     if (s != CP_OK) {
         cp_output_close(&o, NULL);

@@ -19,19 +19,18 @@
  * read f["timeseries/time"][:] with the unit in .attrs["unit"], no column
  * lookup, and a pandas DataFrame is one dict comprehension away.
  *
- * Crash consistency (measured by tests/output/test_output_kill.c): the file
- * uses the HDF5 1.8 object format (libver bounds v18..v18), not "latest":
- * 1.10's superblock v3 marks the file "open for writing" and a file left by a
- * killed writer then refuses to open until h5clear -s is run. SWMR would fix
- * that but forbids creating objects after it starts, and every snapshot is a
- * new group. Every cp_output_append_row, cp_output_snapshot and
- * cp_output_flush ends with H5Fflush, so a killed run leaves a file readable
- * up to its last flush (see the README for what the test found). Snapshots
- * are files of their own because HDF5 cannot make a group's metadata write
- * atomic (a SIGKILL tore one in ~1 of 200-400 kills): each is written as
- * NNNNNN.h5.tmp, fsynced and renamed, so a kill never damages one that was
- * complete; the link in the run file is only an index (a restart rebuilds the
- * links from the files).
+ * Crash consistency (issue 19; tests/output/test_output_kill.c, tests/run
+ * test_faults.py and stress_kills.py): the run file is never updated in
+ * place on disk. It lives in memory (HDF5's core driver) and is published
+ * whole: its image is written to PATH.tmp, fsynced and renamed over PATH, the
+ * folder fsynced. A kill at any moment leaves the previous image or the new
+ * one; HDF5 1.10 updating the file in place could leave it unopenable
+ * ("truncated file", "incorrect metadata checksum") after a kill inside a
+ * flush. Published: by every snapshot, cp_output_flush (the run calls it
+ * before each checkpoint), close and reopen, and by cp_output_append_row when
+ * that costs at most 2 % of the wall time since the last publish; a kill
+ * loses the rows since the last publish. Snapshots are files of their own
+ * (NNNNNN.h5.tmp, fsync, rename), linked from the run file.
  */
 #ifndef CP_OUTPUT_H
 #define CP_OUTPUT_H
@@ -63,7 +62,8 @@ typedef struct {
     const double *bead_radius;
     const char *author;          /* H5MD author name; NULL = $USER or "unknown" */
     int libver_latest;           /* 1: HDF5 "latest" format (superblock v3); only
-                                    for the crash measurement, keep 0 */
+                                    for the crash measurement, keep 0 (readers of
+                                    HDF5 < 1.10 cannot open it) */
 } cp_output_info;
 
 /* One time-series column. name must not contain '/'. */
@@ -97,11 +97,11 @@ cp_status cp_output_check_writable(const char *path, cp_msg *msg);
  * (path, ".fields"); every reader and writer derives them here. */
 void cp_output_sibling(const char *path, const char *suffix, char *out, size_t n);
 
-/* Create the run file path (and path with .h5 replaced by .xmf, or + ".xmf"),
- * write the root attributes, /parameters and, with posts, /h5md and
- * /particles. The file is built as path.creating.tmp and renamed to path by
- * the first append_row, snapshot, flush or close (after its flush), so an
- * existing file of that name is replaced whole or not at all. Calls
+/* Create the run file path (in memory; and path with .h5 replaced by .xmf,
+ * or + ".xmf"), write the root attributes, /parameters and, with posts, /h5md
+ * and /particles. path itself is written by the first publish (append_row,
+ * snapshot, flush or close), whole, through path.tmp + rename, so an existing
+ * file of that name is replaced whole or not at all. Calls
  * cp_output_check_writable first. Errors:
  * CP_ERR_PARAM (bad info), CP_ERR_IO (names the file and HDF5's reason),
  * CP_ERR_NOMEM. *out is NULL on error. */
@@ -114,7 +114,9 @@ cp_status cp_output_create(cp_output **out, const char *path, const cp_output_in
 cp_status cp_output_define_timeseries(cp_output *o, const cp_output_column *cols, int n,
                                       cp_msg *msg);
 
-/* Append one row (n values in column order) and flush the file. */
+/* Append one row (n values in column order); published (written to disk)
+ * unless publishing would cost more than 2 % of the wall time since the last
+ * publish (then with a later row, snapshot, flush or close). */
 cp_status cp_output_append_row(cp_output *o, const double *values, cp_msg *msg);
 
 /* Append one H5MD frame: bead positions [sum(beads)][3] in m, post order.
@@ -135,7 +137,9 @@ cp_status cp_output_write_beads(cp_output *o, long step, double time, const doub
 cp_status cp_output_snapshot(cp_output *o, long step, double time, const cp_output_field *f,
                              int nf, const double *bead_pos, cp_msg *msg);
 
-/* H5Fflush: everything written so far reaches the file. */
+/* Publish: everything written so far reaches path (whole image, tmp + fsync
+ * + rename). Errors: CP_ERR_IO naming path and the reason (disk full: path
+ * keeps the previous image). */
 cp_status cp_output_flush(cp_output *o, cp_msg *msg);
 
 /* Number of rows / snapshots / H5MD frames written so far. */
@@ -161,21 +165,19 @@ cp_status cp_output_attr_str(cp_output *o, const char *group, const char *name,
 cp_status cp_output_attr_f64(cp_output *o, const char *group, const char *name, double value,
                              cp_msg *msg);
 
-/* Continue an existing run file after a restart. Crash-safe: path is never
- * modified; it is rebuilt into path.restart.tmp with the time-series columns
+/* Continue an existing run file after a restart. Crash-safe: path is read,
+ * never modified; it is rebuilt in memory with the time-series columns
  * (which must exist, named as cols) cut to rows, the H5MD trajectories to
- * frames and only snapshots numbered < snapshots, synced and renamed over
- * path, which is then opened read-write; the XDMF index is rewritten. info as
- * for create (the root attributes and /parameters are copied as they are).
- * Needs the disk space of one more copy of the file. The links /fields/NNNNNN
- * are rebuilt from the snapshot files (numbered < snapshots, each read back
- * whole); files numbered >= snapshots are removed after the rename. A
- * snapshot of the checkpoint whose file is missing or unreadable is left out
- * and counted (cp_output_lost_snapshots); its number is not reused. A run
- * file of an earlier version with the snapshot groups inside keeps them
- * (copied). Errors: CP_ERR_IO
- * (not the run file of this scenario, missing columns, HDF5, disk),
- * CP_ERR_NOMEM. */
+ * frames and only snapshots numbered < snapshots, and published over path
+ * (tmp + fsync + rename); the XDMF index is rewritten. info as for create
+ * (the root attributes and /parameters are copied as they are). The links
+ * /fields/NNNNNN are rebuilt from the snapshot files (numbered < snapshots,
+ * each read back whole); files numbered >= snapshots are removed after the
+ * rename. A snapshot of the checkpoint whose file is missing or unreadable is
+ * left out and counted (cp_output_lost_snapshots); its number is not reused.
+ * A run file of an earlier version with the snapshot groups inside keeps them
+ * (copied). Errors: CP_ERR_IO (not the run file of this scenario, missing
+ * columns, HDF5, disk), CP_ERR_NOMEM. */
 cp_status cp_output_reopen(cp_output **out, const char *path, const cp_output_info *info,
                            const cp_output_column *cols, int ncols, long rows, long frames,
                            long snapshots, cp_msg *msg);
@@ -187,5 +189,8 @@ cp_status cp_output_read_column(cp_output *o, const char *name, double *buf, lon
 
 /* Snapshots the last cp_output_reopen could not read back and left out. */
 long cp_output_lost_snapshots(const cp_output *o);
+
+/* Rows in the image on disk (the last publish): what a kill now keeps. */
+long cp_output_published_rows(const cp_output *o);
 
 #endif /* CP_OUTPUT_H */

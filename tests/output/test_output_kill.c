@@ -1,26 +1,28 @@
 /* test_output_kill.c — crash consistency of the run file, measured.
  *
  * A forked child writes a run file: per output interval one H5MD frame and
- * one time-series row (cp_output_append_row flushes), every 4th row a field
- * snapshot (its own file PREFIX.fields/NNNNNN.h5, tmp + fsync + rename, and
- * an external link /fields/NNNNNN in the run file). After each completed
- * append or snapshot it reports the row and snapshot counts through a pipe.
- * The parent SIGKILLs it after a random 20..250 ms, then opens the file with
- * the C API (and, every few rounds, with h5py) and checks that at least the
- * reported rows are there with the right values and that every reported
- * snapshot reads back whole from its file and with chemopost's reader
- * cp_flowfield_read (all asserted). The run file's links /fields/NNNNNN are
- * its metadata and can still be torn (1 of 410 kills, 2026-12-13): counted
- * and reported, not asserted (readers fall back on the files, a restart
- * relinks them).
- * Before snapshots were files of their own, 1 kill in ~200-400 lost a flushed
- * snapshot (a SIGKILL can tear a multi-page metadata write; 2026-12-13).
- * CP_KILL_ROUNDS=N sets the rounds (default 40).
+ * one time-series row, every 4th row a field snapshot (its own file
+ * PREFIX.fields/NNNNNN.h5, tmp + fsync + rename, and an external link
+ * /fields/NNNNNN in the run file). The run file lives in memory and is
+ * published whole (PREFIX.h5.tmp, fsync, rename: driver/README.md, crash
+ * consistency); cp_output_append_row publishes when that costs at most 2 % of
+ * the wall time, a snapshot always. After each append or snapshot the child
+ * reports the published row count (cp_output_published_rows) and the snapshot
+ * count through a pipe. The parent SIGKILLs it after a random 20..250 ms, then
+ * opens the file with the C API (and, every few rounds, with h5py) and checks
+ * that the file opens, holds at least the published rows with the right
+ * values (all columns and the trajectory alike: an image is whole), and that
+ * every reported snapshot reads back from its file, through its link and with
+ * chemopost's reader cp_flowfield_read (all asserted).
+ * History: with the file updated in place, a kill inside a flush tore its
+ * metadata: links in ~1 of 400 kills (2026-12-13), the whole file ("truncated
+ * file", "incorrect metadata checksum") in ~1 of 300 kills of restarted runs
+ * (issue 19). CP_KILL_ROUNDS=N sets the rounds (default 40).
  *
- * Asserted for the format the driver uses (HDF5 1.8 objects, "v18"); the
- * "latest" format (superblock v3) is measured and reported only, because
- * HDF5 1.10 refuses to open such a file after a crash without h5clear -s.
- * argv[1]: scratch folder. */
+ * Asserted for the format the driver uses (HDF5 1.8 objects, "v18") and for
+ * the "latest" format (superblock v3): its status flag, which made a file
+ * updated in place unopenable after a kill without h5clear -s, is cleared in
+ * a published image. argv[1]: scratch folder. */
 #include "cp_test.h"
 #include "flowfield.h"
 #include "output.h"
@@ -80,13 +82,14 @@ static void writer(const char *path, int latest, int fd)
         double row[NCOL];
         for (int i = 0; i < NCOL; i++) row[i] = (double)k + 1000.0 * i;
         if (cp_output_append_row(o, row, &m) != CP_OK) _exit(3);
-        long done[2] = {k + 1, cp_output_snapshots(o)};
+        long done[2] = {cp_output_published_rows(o), cp_output_snapshots(o)};
         if (write(fd, done, sizeof done) != (ssize_t)sizeof done) _exit(4);
         if (k % 4 == 3) {
             for (int c = 0; c < N3 * N3 * N3; c++) field[c] = (double)k;
             cp_output_field f[2] = {{"rho", "kg/m^3", 1, CP_OUT_F64, {field}},
                                     {"u", "m/s", 3, CP_OUT_F64, {field, field, field}}};
             if (cp_output_snapshot(o, k, (double)k, f, 2, &pos[0][0], &m) != CP_OK) _exit(3);
+            done[0] = cp_output_published_rows(o); /* a snapshot publishes every row */
             done[1] = cp_output_snapshots(o);
             if (write(fd, done, sizeof done) != (ssize_t)sizeof done) _exit(4);
         }
@@ -294,13 +297,9 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
         cp_check(lost_reader == 0,
                  "%s: every reported snapshot reads back with cp_flowfield_read (%d kills lost "
                  "one)", fmt, lost_reader);
-        /* the links are metadata of the run file, which a SIGKILL can tear (1 of 410 kills
-         * measured, 2026-12-13: the whole /fields group); the snapshot files stay whole, the
-         * readers fall back on them and a restart rebuilds the links: reported, not asserted */
-        if (lost_link)
-            printf("NOTE  %s: %d of %d kills tore the run file's /fields links (the snapshot files "
-                   "are whole; readers use them, a restart relinks them)\n", fmt, lost_link,
-                   rounds - early);
+        /* the links are metadata of the run file: whole in a published image */
+        cp_check(lost_link == 0, "%s: every reported snapshot reads back through its link in the "
+                 "run file (%d kills lost one)", fmt, lost_link);
         cp_check(py_ok == py_tried, "%s: h5py reads the killed file (%d/%d)", fmt, py_ok, py_tried);
     }
 }
@@ -314,6 +313,6 @@ int main(int argc, char **argv)
     const char *env = getenv("CP_KILL_ROUNDS"); /* more rounds for a measurement */
     int rounds = env && atoi(env) > 0 ? atoi(env) : 40;
     run(dir, 0, rounds, 1);
-    run(dir, 1, 10, 0); /* measured, reported, not asserted */
+    run(dir, 1, 10, 1);
     return cp_test_finish();
 }

@@ -4,10 +4,10 @@
 usage: test_faults.py --exe CHEMOPOST --src SOURCE_DIR --work DIR CASE
 CASE: kills    | SIGKILL at 5 random moments (fixed seed) of a small.ini run with output every
                  2 steps, checkpoints every 10, snapshots every 50; after each kill the run file
-                 opens and its time series is consistent (time strictly increasing; columns of
-                 one length, except that a kill inside a row's H5Fflush may leave that one row
-                 in only some columns: HDF5 has no atomic multi-dataset append; a NOTE line says
-                 so; also after kills inside a restart's rebuild of the file), the checkpoint is absent or complete (CRC) and accepted by
+                 opens and its time series is consistent (time strictly increasing; every column
+                 of one length: the file on disk is always a whole image written by rename, issue
+                 19; also after kills inside a restart's rebuild of the file), the checkpoint is
+                 absent or complete (CRC) and accepted by
                  --restart; the run is continued after each kill and ends bitwise identical to an
                  uninterrupted run (checkpoint bytes, time series, trajectories, snapshots)
       diskfull | the run file on a 256 KiB tmpfs (root only, else SKIP): exit 4 naming the
@@ -141,11 +141,11 @@ def case_kills(a):
         restarts += resumed
         what = f"kill {kills} at {delay:.3f} s into a {'restarted' if resumed else 'fresh'} run"
         if os.path.exists(cut + ".h5"):
-            ok, rows, why = series_state(cut + ".h5", torn_ok=True)
+            ok, rows, why = series_state(cut + ".h5")
             if not ok and os.path.exists(cut + ".h5"):
                 shutil.copy(cut + ".h5", cut + f".kill{kills}.h5")
-            # cp_output_reopen rebuilds the file into PREFIX.h5.restart.tmp and renames it:
-            # a kill during a restart leaves the old file or the new one, never a broken one
+            # the run file is only ever replaced whole (PREFIX.h5.tmp, fsync, rename), also by
+            # a restart's rebuild: a kill leaves the old image or the new one, never a torn one
             check(ok, f"{what}: run file opens, time series consistent ({rows} rows)"
                   f"{' ' + why if why else ''}")
             # a snapshot file is renamed into place only when complete, and linked after that:
@@ -251,7 +251,9 @@ def case_diskfull(a):
     dref = datasets(ref + ".h5")
     mnt = os.path.join(w, "tiny")
     os.makedirs(mnt)
-    why = try_mount(mnt, "size=256k")
+    # 512 KiB: the run file is rewritten whole through PREFIX.h5.tmp (issue 19), so it needs
+    # room for two copies of itself (~150 KB at the first row of this run)
+    why = try_mount(mnt, "size=512k")
     if why:
         skip(f"disk full: cannot mount a tmpfs ({why})")
         return
@@ -283,7 +285,7 @@ def case_diskfull(a):
                         ["particles/posts/position/" + k for k in ("value", "step", "time")]
                 # every snapshot in the file, listed or not: one whose XDMF rewrite hit the
                 # full disk is whole in the HDF5 file and must equal the reference
-                in_file = ["fields/" + g for g in f["fields"]]
+                in_file = ["fields/" + g for g in f["fields"]] if "fields" in f else []
                 for g in in_file:
                     names += [g + "/" + d for d in f[g]]
                 nsnap_file = len(in_file)
@@ -317,12 +319,14 @@ def case_diskfull(a):
         except Exception:  # noqa: BLE001
             xok = False
         check(xok and not os.path.exists(xmf + ".tmp"), "XDMF index still parses, no .xmf.tmp left")
-        for f in os.listdir(mnt):
-            q = os.path.join(mnt, f)
-            shutil.rmtree(q) if os.path.isdir(q) else os.unlink(q)
-        # 2: a checkpoint (275 KB for small.ini) that does not fit. Without snapshots: each
-        # snapshot file (52 KB here) carries ~6 KB of HDF5 file overhead, and the run file with
-        # two of them and the XDMF rewrite already fill the 256 KiB before the first checkpoint
+        umount(mnt)
+        # 2: a checkpoint (275 KB for small.ini) that does not fit in 384 KiB beside the run file
+        # (~150 KB; its rewrite before the checkpoint needs 2 x 150 KB, which fits). Without
+        # snapshots: each snapshot file (52 KB here) would fill the disk before the checkpoint
+        why = try_mount(mnt, "size=384k")
+        if why:
+            skip(f"disk full (checkpoint): cannot mount a tmpfs ({why})")
+            return
         p = os.path.join(mnt, "ck")
         rc, out, err = run(a.exe, "run", small(a.src), "--set", "run.snapshot_interval=0 s",
                            "--output", p, *COMMON, cwd=w)
