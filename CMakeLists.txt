@@ -57,6 +57,11 @@ if(NOT HDF5_FOUND)
   message(FATAL_ERROR "HDF5 (C library) not found: install the Debian package libhdf5-dev (apt-get install libhdf5-dev)")
 endif()
 
+find_package(ZLIB QUIET)
+if(NOT ZLIB_FOUND)
+  message(FATAL_ERROR "zlib not found: install the Debian package zlib1g-dev (apt-get install zlib1g-dev)")
+endif()
+
 find_program(CP_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT CP_PYTHON)
   find_program(CP_PYTHON NAMES python3)

@@ -9,7 +9,9 @@ target_include_directories(cpdriver PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(cpdriver PRIVATE ${HDF5_C_DEFINITIONS}
   CP_VERSION_STRING="${PROJECT_VERSION}")
 # FFTW (double, fftw3): spectra in analysis.c
-target_link_libraries(cpdriver PUBLIC cpkernels ${INIH_LIBRARY} ${FFTW_LIBRARY} ${HDF5_LIBRARIES} m)
+# zlib: the checkpoint's CRC-32 (checkpoint.c; HDF5 links it too)
+target_link_libraries(cpdriver PUBLIC cpkernels ${INIH_LIBRARY} ${FFTW_LIBRARY} ${HDF5_LIBRARIES}
+  ZLIB::ZLIB m)
 # where the tests find the shipped scenarios
 set(CP_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "")
 

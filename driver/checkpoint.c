@@ -11,6 +11,8 @@
 #include <sys/types.h>
 #include <unistd.h>
 
+#include <zlib.h>
+
 #define CK_MAGIC "CPCHKPT"   /* + NUL = 8 bytes */
 #define CK_END "CPCKEND"
 #define CK_VERSION 1u
@@ -20,59 +22,18 @@
 #define CK_TRAILER 32
 #define CK_PATH_MAX 4096
 
-/* ---- CRC-32 (zlib polynomial), slicing by 4 --------------------------------
- * The table is computed on the stack of the caller's first use; it is 4 KB,
- * so each writer/reader owns one (no globals). */
-typedef struct {
-    uint32_t t[4][256];
-} crc_table;
-
-static void crc_table_init(crc_table *c)
+/* ---- CRC-32: zlib's crc32 ------------------------------------------------------
+ * zlib is linked anyway (HDF5 depends on it). Its crc32 gives the same values
+ * as the slicing-by-4 table this file had (the same polynomial 0xEDB88320:
+ * equal on 64 MiB and on every length 0..999, so checkpoints written before
+ * stay valid) and runs 4-5x faster: 3.4-4.4 GB/s against 0.87-0.90 GB/s on
+ * 64 MiB (2026-12-22, this machine, gcc -O2 -march=native). */
+static uint32_t crc_update(uint32_t crc, const void *data, size_t n)
 {
-    for (uint32_t i = 0; i < 256; i++) {
-        uint32_t v = i;
-        for (int k = 0; k < 8; k++) v = (v & 1u) ? (v >> 1) ^ 0xEDB88320u : v >> 1;
-        c->t[0][i] = v;
-    }
-    for (uint32_t i = 0; i < 256; i++)
-        for (int s = 1; s < 4; s++)
-            c->t[s][i] = (c->t[s - 1][i] >> 8) ^ c->t[0][c->t[s - 1][i] & 0xffu];
+    return (uint32_t)crc32_z(crc, data, n); /* z_size_t: no 4 GiB limit */
 }
 
-static uint32_t crc_update(const crc_table *c, uint32_t crc, const void *data, size_t n)
-{
-    const unsigned char *p = data;
-    crc = ~crc;
-    while (n >= 4) {
-        uint32_t w = (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 |
-                     (uint32_t)p[3] << 24;
-        w ^= crc;
-        crc = c->t[3][w & 0xffu] ^ c->t[2][(w >> 8) & 0xffu] ^ c->t[1][(w >> 16) & 0xffu] ^
-              c->t[0][w >> 24];
-        p += 4;
-        n -= 4;
-    }
-    while (n--) crc = (crc >> 8) ^ c->t[0][(crc ^ *p++) & 0xffu];
-    return ~crc;
-}
-
-uint32_t cp_crc32(uint32_t crc, const void *data, size_t n)
-{
-    crc_table *c = malloc(sizeof *c);
-    if (!c) { /* bitwise fallback */
-        const unsigned char *p = data;
-        crc = ~crc;
-        while (n--) {
-            crc ^= *p++;
-            for (int k = 0; k < 8; k++) crc = (crc & 1u) ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
-        }
-        return ~crc;
-    }
-    crc_table_init(c);
-    crc = crc_update(c, crc, data, n);
-    free(c);
-    return crc;
-}
+uint32_t cp_crc32(uint32_t crc, const void *data, size_t n) { return crc_update(crc, data, n); }
 
 uint64_t cp_checkpoint_hash_text(const char *text)
 {
@@ -130,7 +91,6 @@ struct cp_ck_writer {
     uint32_t crc;        /* CRC of everything written so far           */
     char (*names)[CP_CK_NAME_MAX];
     int n_names, cap_names;
-    crc_table table;
 };
 
 /* write all n bytes, retrying short writes; 0 or errno */
@@ -166,7 +126,7 @@ static cp_status w_write(cp_ck_writer *w, const void *buf, size_t n, cp_msg *msg
 {
     int err = write_all(w->fd, buf, n);
     if (err) return w_fail_io(w, err, "writing", msg);
-    w->crc = crc_update(&w->table, w->crc, buf, n);
+    w->crc = crc_update(w->crc, buf, n);
     w->offset += n;
     return CP_OK;
 }
@@ -183,7 +143,6 @@ cp_status cp_checkpoint_begin(cp_ck_writer **out, const char *path, const char *
     if (!w) return cp_fail(msg, CP_ERR_NOMEM, "checkpoint: out of memory");
     snprintf(w->path, sizeof w->path, "%s", path);
     snprintf(w->tmp, sizeof w->tmp, "%s.tmp", path);
-    crc_table_init(&w->table);
     w->fd = open(w->tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (w->fd < 0) {
         int err = errno;
@@ -198,7 +157,7 @@ cp_status cp_checkpoint_begin(cp_ck_writer **out, const char *path, const char *
     put32(h + 12, CK_BOM);
     put64(h + 16, cp_checkpoint_hash_text(scenario_text));
     put32(h + 24, CK_HEADER);
-    put32(h + 60, crc_update(&w->table, 0, h, 60));
+    put32(h + 60, crc_update(0, h, 60));
     cp_status s = w_write(w, h, sizeof h, msg);
     if (s != CP_OK) {
         free(w);
@@ -250,8 +209,8 @@ static cp_status add_entry(cp_ck_writer *w, const char *name, cp_ck_dtype dtype,
     put32(e + 68, (uint32_t)ndims);
     for (int d = 0; d < ndims; d++) put64(e + 72 + 8 * d, dims[d]);
     put64(e + 104, nbytes);
-    put32(e + 112, nbytes ? crc_update(&w->table, 0, data, (size_t)nbytes) : 0);
-    put32(e + 124, crc_update(&w->table, 0, e, 124));
+    put32(e + 112, nbytes ? crc_update(0, data, (size_t)nbytes) : 0);
+    put32(e + 124, crc_update(0, e, 124));
     CP_TRY(w_write(w, e, sizeof e, msg));
     if (nbytes) CP_TRY(w_write(w, data, (size_t)nbytes, msg));
     static const unsigned char zeros[8] = {0};
@@ -327,7 +286,7 @@ cp_status cp_checkpoint_commit(cp_ck_writer **wp, cp_msg *msg)
     put64(t + 8, w->n_entries);
     put64(t + 16, w->offset + CK_TRAILER);
     put32(t + 24, w->crc);
-    put32(t + 28, crc_update(&w->table, 0, t, 28));
+    put32(t + 28, crc_update(0, t, 28));
     s = w_write(w, t, sizeof t, msg);
     if (s == CP_OK && fsync(w->fd) != 0) s = w_fail_io(w, errno, "syncing", msg);
     if (s == CP_OK) {
@@ -368,7 +327,6 @@ struct cp_ck_reader {
     uint64_t hash;
     ck_entry *e;
     int n;
-    crc_table table;
 };
 
 /* read exactly n bytes at off; 0, errno, or -1 at end of file */
@@ -412,7 +370,7 @@ static cp_status r_verify(cp_ck_reader *r, const char *scenario_text, cp_msg *ms
                        err > 0 ? strerror(err) : "unexpected end of file");
     if (memcmp(h, CK_MAGIC, 8) != 0)
         return r_corrupt(r, msg, "not a chemopost checkpoint (bad magic number)");
-    if (get32(h + 60) != crc_update(&r->table, 0, h, 60))
+    if (get32(h + 60) != crc_update(0, h, 60))
         return r_corrupt(r, msg, "header checksum mismatch");
     if (get32(h + 12) != CK_BOM)
         return cp_fail(msg, CP_ERR_IO, "checkpoint '%s' was written with the other byte order",
@@ -420,7 +378,7 @@ static cp_status r_verify(cp_ck_reader *r, const char *scenario_text, cp_msg *ms
     if (get32(h + 8) != CK_VERSION)
         return cp_fail(msg, CP_ERR_IO, "checkpoint '%s' has format version %u, this build reads %u",
                        r->path, get32(h + 8), CK_VERSION);
-    if (memcmp(t, CK_END, 8) != 0 || get32(t + 28) != crc_update(&r->table, 0, t, 28)) {
+    if (memcmp(t, CK_END, 8) != 0 || get32(t + 28) != crc_update(0, t, 28)) {
         return cp_fail(msg, CP_ERR_IO,
                        "checkpoint '%s' is truncated or corrupt: no valid end marker in its "
                        "last %d bytes (%llu bytes in all); not used",
@@ -445,7 +403,7 @@ static cp_status r_verify(cp_ck_reader *r, const char *scenario_text, cp_msg *ms
             return cp_fail(msg, CP_ERR_IO, "checkpoint '%s': read failed: %s", r->path,
                            err > 0 ? strerror(err) : "unexpected end of file");
         }
-        crc = crc_update(&r->table, crc, buf, k);
+        crc = crc_update(crc, buf, k);
         off += k;
     }
     free(buf);
@@ -460,7 +418,7 @@ static cp_status r_verify(cp_ck_reader *r, const char *scenario_text, cp_msg *ms
         unsigned char e[CK_ENTRY];
         if (off + CK_ENTRY > body || pread_all(r->fd, e, sizeof e, off) != 0)
             return r_corrupt(r, msg, "an entry header lies past the end of the data");
-        if (get32(e + 124) != crc_update(&r->table, 0, e, 124))
+        if (get32(e + 124) != crc_update(0, e, 124))
             return r_corrupt(r, msg, "entry header checksum mismatch");
         ck_entry *x = &r->e[r->n];
         memcpy(x->name, e, CP_CK_NAME_MAX);
@@ -508,7 +466,6 @@ cp_status cp_checkpoint_open(cp_ck_reader **out, const char *path, const char *s
     cp_ck_reader *r = calloc(1, sizeof *r);
     if (!r) return cp_fail(msg, CP_ERR_NOMEM, "checkpoint: out of memory");
     snprintf(r->path, sizeof r->path, "%s", path);
-    crc_table_init(&r->table);
     r->fd = open(path, O_RDONLY);
     if (r->fd < 0) {
         cp_status s = cp_fail(msg, CP_ERR_IO, "checkpoint: cannot open '%s': %s", path,
@@ -565,7 +522,7 @@ static cp_status read_entry(cp_ck_reader *r, const char *name, cp_ck_dtype dtype
     if (err)
         return cp_fail(msg, CP_ERR_IO, "checkpoint '%s': reading '%s' failed: %s", r->path, name,
                        err > 0 ? strerror(err) : "file is truncated");
-    if (crc_update(&r->table, 0, out, (size_t)x->nbytes) != x->crc)
+    if (crc_update(0, out, (size_t)x->nbytes) != x->crc)
         return cp_fail(msg, CP_ERR_IO, "checkpoint '%s' is corrupt: '%s' checksum mismatch "
                        "(file changed after it was opened?)", r->path, name);
     return CP_OK;

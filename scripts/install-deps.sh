@@ -2,7 +2,7 @@
 # Install the Debian packages chemopost needs, if any are missing.
 # Idempotent and quiet when everything is there; needs root to install.
 set -euo pipefail
-pkgs=(gcc make cmake pkg-config libfftw3-dev libhdf5-dev libinih-dev
+pkgs=(gcc make cmake pkg-config libfftw3-dev libhdf5-dev zlib1g-dev libinih-dev
       python3-matplotlib python3-h5py python3-numpy)
 missing=()
 for p in "${pkgs[@]}"; do
