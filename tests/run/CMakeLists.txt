@@ -21,4 +21,12 @@ if(TARGET chemopost AND CP_PYTHON)
                      --work ${CMAKE_CURRENT_BINARY_DIR}/work_faults_${case} ${case})
     set_tests_properties(run_faults_${case} PROPERTIES LABELS unit TIMEOUT 120)
   endforeach()
+  # Issue 19: 2000 random SIGKILLs (CP_STRESS_KILLS), two runs at once, restarts after each;
+  # its last line counts the lost or unopenable run files. Label long: not in `make test`;
+  # `nice -n 19 ctest -L long -R stress` (about 1 s per kill on the loaded 2-core machine).
+  add_test(NAME run_stress_kills
+           COMMAND ${CP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/stress_kills.py
+                   --exe $<TARGET_FILE:chemopost> --src ${CMAKE_SOURCE_DIR}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/work_stress_kills)
+  set_tests_properties(run_stress_kills PROPERTIES LABELS long TIMEOUT 14400)
 endif()
