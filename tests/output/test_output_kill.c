@@ -8,7 +8,8 @@
  * consistency); cp_output_append_row publishes when that costs at most 2 % of
  * the wall time, a snapshot always. After each append or snapshot the child
  * reports the published row count (cp_output_published_rows) and the snapshot
- * count through a pipe. The parent SIGKILLs it after a random 20..250 ms, then
+ * count through a pipe. The parent SIGKILLs it at a random moment of its
+ * progress (kill_after: inside creation, or after 1..48 reports), then
  * opens the file with the C API (and, every few rounds, with h5py) and checks
  * that the file opens, holds at least the published rows with the right
  * values (all columns and the trajectory alike: an image is whole), and that
@@ -17,7 +18,8 @@
  * History: with the file updated in place, a kill inside a flush tore its
  * metadata: links in ~1 of 400 kills (2026-12-13), the whole file ("truncated
  * file", "incorrect metadata checksum") in ~1 of 300 kills of restarted runs
- * (issue 19). CP_KILL_ROUNDS=N sets the rounds (default 40).
+ * (issue 19). CP_KILL_ROUNDS=N sets the rounds (default 40), CP_KILL_SEED the
+ * seed of the kill delays (default 19).
  *
  * Asserted for the format the driver uses (HDF5 1.8 objects, "v18") and for
  * the "latest" format (superblock v3): its status flag, which made a file
@@ -218,6 +220,25 @@ static long check_file(const char *path, int latest_fmt, long reported, long sna
     return result;
 }
 
+/* Wait for the moment of the kill, measured in the writer's progress, not in
+ * wall time (a wall-clock delay on a loaded machine killed most writers before
+ * their first row, and the test failed for want of kills): one round in 8
+ * kills 0..20 ms after the fork (inside the creation of the file, with the
+ * previous round's file still there), the others after 1..48 reports (rows
+ * and snapshots) plus 0..15 ms, somewhere inside the next append, publish or
+ * snapshot. Keeps the last report in *reported, *snaps. */
+static void kill_after(int fd, long *reported, long *snaps)
+{
+    const int target = rand() % 8 == 0 ? 0 : rand() % 48 + 1;
+    long x[2];
+    for (int k = 0; k < target && read(fd, x, sizeof x) == (ssize_t)sizeof x; k++) {
+        *reported = x[0];
+        *snaps = x[1];
+    }
+    struct timespec ts = {0, (long)(rand() % (target ? 16 : 21)) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
 static void run(const char *dir, int latest, int rounds, int assert_all)
 {
     char path[1024];
@@ -235,12 +256,11 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
             writer(path, latest, p[1]);
         }
         close(p[1]);
-        struct timespec ts = {0, (long)(rand() % 231 + 20) * 1000000L};
-        nanosleep(&ts, NULL);
+        long reported = 0, snaps = 0, x[2];
+        kill_after(p[0], &reported, &snaps);
         kill(pid, SIGKILL);
         int st;
         waitpid(pid, &st, 0);
-        long reported = 0, snaps = 0, x[2];
         while (read(p[0], x, sizeof x) == (ssize_t)sizeof x) {
             reported = x[0];
             snaps = x[1];
@@ -309,7 +329,10 @@ int main(int argc, char **argv)
     const char *dir = argc > 1 ? argv[1] : ".";
     make_dirs(dir);
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    srand((unsigned)time(NULL) ^ (unsigned)getpid());
+    /* a fixed seed (CP_KILL_SEED varies it): the kill delays repeat; where they
+     * land in the writer still varies with the machine's load */
+    const char *seed = getenv("CP_KILL_SEED");
+    srand(seed ? (unsigned)strtoul(seed, NULL, 10) : 19u);
     const char *env = getenv("CP_KILL_ROUNDS"); /* more rounds for a measurement */
     int rounds = env && atoi(env) > 0 ? atoi(env) : 40;
     run(dir, 0, rounds, 1);

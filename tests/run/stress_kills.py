@@ -9,9 +9,10 @@ trials until N kills (default 2000, or $CP_STRESS_KILLS) are reached in all. A t
 small.ini run of test_faults.py `kills` (a row every 2 steps, a checkpoint every 10, a snapshot
 every 50) under its own prefix: started, SIGKILLed at a random moment, continued with --restart
 from its checkpoint, killed again, K times (default 8), then run to the end and compared bitwise
-with an uninterrupted run (checkpoint bytes, time series, trajectories, snapshots). Half of the
-kills fall in the first 60 ms of a process: inside a restart's rebuild of the run file and its
-first publishes; the others anywhere up to 0.5 s.
+with an uninterrupted run (checkpoint bytes, time series, trajectories, snapshots). 30 % of the
+kills fall in the first 150 ms of a process (inside a restart's rebuild of the run file and its
+first publishes), the others 0..30 ms after its 1st..4th checkpoint (wait_for_kill: progress,
+not wall time, so that load does not shift them).
 
 A run file counts as lost when, after a kill, it is missing although a checkpoint exists, does
 not open (h5py), holds columns of different lengths or a time column that does not increase, has
@@ -83,6 +84,35 @@ def final_problem(a, ref, prefix):
     return f"datasets differ {bad[:3]} extra {extra[:3]}" if bad or extra else ""
 
 
+def ckpt_id(path):
+    try:
+        st = os.stat(path)
+        return (st.st_ino, st.st_mtime_ns)
+    except OSError:
+        return None
+
+
+def wait_for_kill(p, ckpt, rng):
+    """Wait for the moment of the kill; returns the seconds since the start. Measured in the
+    run's progress where it matters, so that a loaded machine does not move every kill into
+    the start of the process: 30 %: 0..150 ms after the start (a restart's rebuild of the run
+    file, its first publishes); 70 %: after the run replaced its checkpoint 1..4 times (a new
+    inode each time: tmp + rename), then 0..30 ms more (inside the next rows, publishes,
+    snapshot or checkpoint)."""
+    t0 = time.time()
+    if rng.random() < 0.3:
+        time.sleep(rng.uniform(0.0, 0.15))
+        return time.time() - t0
+    need, last = rng.randint(1, 4), ckpt_id(ckpt)
+    while need > 0 and p.poll() is None:
+        time.sleep(0.002)
+        cur = ckpt_id(ckpt)
+        if cur is not None and cur != last:
+            need, last = need - 1, cur
+    time.sleep(rng.uniform(0.0, 0.03))
+    return time.time() - t0
+
+
 def trial(a, ref, prefix, rng, t_ref):
     """One trial: up to per_trial kills, then the end; returns (kills, restarts, lost)."""
     for ext in (".h5", ".ckpt", ".xmf"):
@@ -94,9 +124,8 @@ def trial(a, ref, prefix, rng, t_ref):
         args = [a.exe, "run", small(a.src), *FAST, "--output", prefix, *COMMON]
         if resumed:
             args += ["--restart", prefix + ".ckpt"]
-        delay = rng.uniform(0.0, 0.06) if rng.random() < 0.5 else rng.uniform(0.06, min(0.5, 0.5 * t_ref))
         p = subprocess.Popen(args, cwd=a.work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        time.sleep(delay)
+        delay = wait_for_kill(p, prefix + ".ckpt", rng)
         if p.poll() is not None:  # finished (or failed) before its kill
             err = p.stderr.read()
             p.stderr.close()

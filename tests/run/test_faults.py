@@ -118,7 +118,7 @@ def case_kills(a):
         return
     rng = random.Random(int(os.environ.get("CP_FAULT_SEED", "20269")))  # vary to hunt
     kills, restarts, segments = 0, 0, 0
-    while kills < 5 and segments < 12:
+    while kills < 5 and segments < 30:
         segments += 1
         ck = cut + ".ckpt"
         args = ["run", small(a.src), *FAST, "--output", cut, *COMMON]
@@ -131,9 +131,19 @@ def case_kills(a):
         time.sleep(delay)
         if p.poll() is not None:
             err = p.stderr.read()
-            check(p.returncode == 0, f"segment {segments} ({'restart' if resumed else 'fresh'}) "
-                  f"finished before its kill at {delay:.2f} s, exit {p.returncode} {err.strip()[:200]}")
-            break
+            p.stderr.close()
+            if p.returncode != 0:
+                check(False, f"segment {segments} ({'restart' if resumed else 'fresh'}) exited "
+                      f"{p.returncode} before its kill at {delay:.2f} s: {err.strip()[:200]}")
+                break
+            # the machine ran faster than during the reference (the delays scale with its
+            # time): not a failure; the kills go on with a fresh run of the same prefix
+            print(f"NOTE segment {segments} finished before its kill at {delay:.2f} s: "
+                  "starting the run afresh")
+            for ext in (".h5", ".ckpt", ".xmf"):
+                if os.path.exists(cut + ext):
+                    os.unlink(cut + ext)
+            continue
         p.send_signal(signal.SIGKILL)
         p.wait()
         p.stderr.close()
