@@ -9,7 +9,7 @@
  * the wall time, a snapshot always. After each append or snapshot the child
  * reports the published row count (cp_output_published_rows) and the snapshot
  * count through a pipe. The parent SIGKILLs it at a random moment of its
- * progress (kill_after: inside creation, or after 1..48 reports), then
+ * progress (kill_after: inside creation, or after 1..24 reports), then
  * opens the file with the C API (and, every few rounds, with h5py) and checks
  * that the file opens, holds at least the published rows with the right
  * values (all columns and the trajectory alike: an image is whole), and that
@@ -18,7 +18,8 @@
  * History: with the file updated in place, a kill inside a flush tore its
  * metadata: links in ~1 of 400 kills (2026-12-13), the whole file ("truncated
  * file", "incorrect metadata checksum") in ~1 of 300 kills of restarted runs
- * (issue 19). CP_KILL_ROUNDS=N sets the rounds (default 40), CP_KILL_SEED the
+ * (issue 19). CP_KILL_ROUNDS=N sets the rounds (default 40; no new round after
+ * 90 s once 8 are done, 30 s for the latest format), CP_KILL_SEED the
  * seed of the kill delays (default 19).
  *
  * Asserted for the format the driver uses (HDF5 1.8 objects, "v18") and for
@@ -224,12 +225,12 @@ static long check_file(const char *path, int latest_fmt, long reported, long sna
  * wall time (a wall-clock delay on a loaded machine killed most writers before
  * their first row, and the test failed for want of kills): one round in 8
  * kills 0..20 ms after the fork (inside the creation of the file, with the
- * previous round's file still there), the others after 1..48 reports (rows
- * and snapshots) plus 0..15 ms, somewhere inside the next append, publish or
+ * previous round's file still there), the others after 1..24 reports (rows
+ * and snapshots plus 0..15 ms, somewhere inside the next append, publish or
  * snapshot. Keeps the last report in *reported, *snaps. */
 static void kill_after(int fd, long *reported, long *snaps)
 {
-    const int target = rand() % 8 == 0 ? 0 : rand() % 48 + 1;
+    const int target = rand() % 8 == 0 ? 0 : rand() % 24 + 1;
     long x[2];
     for (int k = 0; k < target && read(fd, x, sizeof x) == (ssize_t)sizeof x; k++) {
         *reported = x[0];
@@ -239,7 +240,14 @@ static void kill_after(int fd, long *reported, long *snaps)
     nanosleep(&ts, NULL);
 }
 
-static void run(const char *dir, int latest, int rounds, int assert_all)
+static double wall_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void run(const char *dir, int latest, int rounds, double budget_s, int assert_all)
 {
     char path[1024];
     snprintf(path, sizeof path, "%s/kill-%s.h5", dir, latest ? "latest" : "v18");
@@ -247,7 +255,13 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
     int lost_file = 0, lost_link = 0, lost_reader = 0, snaps_checked = 0;
     long max_snaps = 0;
     long min_extra = 1L << 30, max_rows = 0;
-    for (int r = 0; r < rounds; r++) {
+    /* at most `rounds` rounds, and no new one after budget_s once 8 are done: each
+     * report of the writer costs fsyncs, which took ~0.1-0.4 s each on the shared
+     * machine under load (a 40-round run then took 4.5 min and hit the 300 s
+     * timeout); tests/run/stress_kills.py is the long measurement */
+    const double t0 = wall_s();
+    int done_rounds = 0;
+    for (int r = 0; r < rounds && (r < 8 || wall_s() - t0 < budget_s); r++, done_rounds++) {
         int p[2];
         if (pipe(p) != 0) return;
         pid_t pid = fork();
@@ -286,7 +300,7 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
         } else {
             damaged++;
         }
-        if (rows >= 0 && r % 5 == 0) {
+        if (rows >= 0 && r % 10 == 0) {
             char cmd[1400];
             snprintf(cmd, sizeof cmd,
                      "/usr/bin/python3 -c \"import h5py,sys; f=h5py.File('%s','r'); "
@@ -303,17 +317,17 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
            "but short/wrong; %d reported snapshots checked: %d kills lost a snapshot file, %d "
            "one for chemopost's reader, %d a link in the run file; up to %ld rows and %ld "
            "snapshots; h5py read %d of %d\n",
-           latest ? "latest" : "v18", rounds, early, ok, ok ? min_extra : 0L, unopenable,
+           latest ? "latest" : "v18", done_rounds, early, ok, ok ? min_extra : 0L, unopenable,
            damaged, snaps_checked, lost_file, lost_reader, lost_link, max_rows, max_snaps, py_ok,
            py_tried);
     if (assert_all) {
         const char *fmt = latest ? "latest" : "v18";
-        cp_check(ok == rounds - early && ok > rounds / 2,
+        cp_check(ok == done_rounds - early && ok > done_rounds / 2,
                  "%s: after SIGKILL the file opens and holds every flushed row (%d/%d)", fmt, ok,
-                 rounds - early);
+                 done_rounds - early);
         cp_check(lost_file == 0 && max_snaps > 0,
                  "%s: every reported snapshot reads back whole from its file (%d snapshots in %d "
-                 "kills, %d kills lost one)", fmt, snaps_checked, rounds - early, lost_file);
+                 "kills, %d kills lost one)", fmt, snaps_checked, done_rounds - early, lost_file);
         cp_check(lost_reader == 0,
                  "%s: every reported snapshot reads back with cp_flowfield_read (%d kills lost "
                  "one)", fmt, lost_reader);
@@ -335,7 +349,7 @@ int main(int argc, char **argv)
     srand(seed ? (unsigned)strtoul(seed, NULL, 10) : 19u);
     const char *env = getenv("CP_KILL_ROUNDS"); /* more rounds for a measurement */
     int rounds = env && atoi(env) > 0 ? atoi(env) : 40;
-    run(dir, 0, rounds, 1);
-    run(dir, 1, 10, 1);
+    run(dir, 0, rounds, 90.0, 1);
+    run(dir, 1, 10, 30.0, 1);
     return cp_test_finish();
 }
