@@ -6,7 +6,7 @@ usage: stress_kills.py --exe CHEMOPOST --src SOURCE_DIR --work DIR [--kills N] [
 
 S streams (default 2: two runs at once, as when the in-place run file was torn) each repeat
 trials until N kills (default 2000, or $CP_STRESS_KILLS) are reached in all. A trial is the
-small.ini run of test_faults.py `kills` (a row every 2 steps, a checkpoint every 10, a snapshot
+small.ini run of test_faults.py `kills` (a row every 2 steps, a checkpoint every 30, a snapshot
 every 50) under its own prefix: started, SIGKILLed at a random moment, continued with --restart
 from its checkpoint, killed again, K times (default 8), then run to the end and compared bitwise
 with an uninterrupted run (checkpoint bytes, time series, trajectories, snapshots). 30 % of the
