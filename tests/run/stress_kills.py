@@ -2,10 +2,11 @@
 """tests/run: the kill stress test of issue 19 (CTest label long: `ctest -L long -R stress`).
 
 usage: stress_kills.py --exe CHEMOPOST --src SOURCE_DIR --work DIR [--kills N] [--streams S]
-                       [--per-trial K] [--seed SEED]
+                       [--per-trial K] [--seed SEED] [--minutes M]
 
 S streams (default 2: two runs at once, as when the in-place run file was torn) each repeat
-trials until N kills (default 2000, or $CP_STRESS_KILLS) are reached in all. A trial is the
+trials until N kills (default 2000, or $CP_STRESS_KILLS) are reached in all (or, with
+--minutes, no new trial starts after M minutes). A trial is the
 small.ini run of test_faults.py `kills` (a row every 2 steps, a checkpoint every 30, a snapshot
 every 50) under its own prefix: started, SIGKILLed at a random moment, continued with --restart
 from its checkpoint, killed again, K times (default 8), then run to the end and compared bitwise
@@ -37,6 +38,7 @@ from runlib import fresh, small, snapshot_files  # noqa: E402
 from test_faults import COMMON, FAST, ckpt_complete, datasets, series_state  # noqa: E402
 
 LOCK = threading.Lock()
+T0 = time.time()
 TOTAL = {"kills": 0, "restarts": 0, "lost": 0, "trials": 0}
 
 
@@ -160,7 +162,7 @@ def stream(a, ref, k, t_ref):
     prefix = os.path.join(a.work, f"s{k}")
     while True:
         with LOCK:
-            if TOTAL["kills"] >= a.kills:
+            if TOTAL["kills"] >= a.kills or (a.minutes and time.time() - T0 > 60 * a.minutes):
                 return
         kills, restarts, lost = trial(a, ref, prefix, rng, t_ref)
         with LOCK:
@@ -183,6 +185,7 @@ def main():
     ap.add_argument("--streams", type=int, default=2)
     ap.add_argument("--per-trial", type=int, default=8)
     ap.add_argument("--seed", type=int, default=int(os.environ.get("CP_FAULT_SEED", "19")))
+    ap.add_argument("--minutes", type=float, default=0, help="no new trial after this (0: none)")
     a = ap.parse_args()
     a.exe, a.src, a.work = map(os.path.abspath, (a.exe, a.src, a.work))
     fresh(a.work)
