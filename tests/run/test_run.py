@@ -152,7 +152,9 @@ def case_threads(a):
 
 
 # ---- restart: SIGKILL after a checkpoint, continue, compare with an uninterrupted run -----
-LONG = ["--set", "run.duration=50.1 s", "--set", "run.output_interval=0.334 s",
+# 10 000 steps (it was 30 000: three runs of it needed ~20 s of CPU, and at nice 19 beside
+# three full-speed jobs on the 2 cores the case hit its 120 s timeout, 2026-12-22)
+LONG = ["--set", "run.duration=16.7 s", "--set", "run.output_interval=0.334 s",
         "--set", "run.checkpoint_interval=1.67 s", "--set", "run.snapshot_interval=10.02 s"]
 
 
