@@ -7,8 +7,8 @@ usage: stress_kills.py --exe CHEMOPOST --src SOURCE_DIR --work DIR [--kills N] [
 S streams (default 2: two runs at once, as when the in-place run file was torn) each repeat
 trials until N kills (default 2000, or $CP_STRESS_KILLS) are reached in all (or, with
 --minutes, no new trial starts after M minutes). A trial is the
-small.ini run of test_faults.py `kills` (a row every 2 steps, a checkpoint every 30, a snapshot
-every 50) under its own prefix: started, SIGKILLed at a random moment, continued with --restart
+small.ini run of test_faults.py `kills` (1000 steps, a row every 2 steps, a checkpoint every 30,
+a snapshot every 50) under its own prefix: started, SIGKILLed at a random moment, continued with --restart
 from its checkpoint, killed again, K times (default 8), then run to the end and compared bitwise
 with an uninterrupted run (checkpoint bytes, time series, trajectories, snapshots). 30 % of the
 kills fall in the first 150 ms of a process (inside a restart's rebuild of the run file and its
@@ -35,7 +35,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from runlib import fresh, small, snapshot_files  # noqa: E402
-from test_faults import COMMON, FAST, ckpt_complete, datasets, series_state  # noqa: E402
+from test_faults import (COMMON, FAST, ckpt_complete, datasets, series_state,  # noqa: E402
+                         wait_for_kill)
 
 LOCK = threading.Lock()
 T0 = time.time()
@@ -84,35 +85,6 @@ def final_problem(a, ref, prefix):
     bad = [k for k in da if k not in db or isinstance(db[k], str) or not np.array_equal(da[k], db[k])]
     extra = [k for k in db if k not in da]
     return f"datasets differ {bad[:3]} extra {extra[:3]}" if bad or extra else ""
-
-
-def ckpt_id(path):
-    try:
-        st = os.stat(path)
-        return (st.st_ino, st.st_mtime_ns)
-    except OSError:
-        return None
-
-
-def wait_for_kill(p, ckpt, rng):
-    """Wait for the moment of the kill; returns the seconds since the start. Measured in the
-    run's progress where it matters, so that a loaded machine does not move every kill into
-    the start of the process: 30 %: 0..150 ms after the start (a restart's rebuild of the run
-    file, its first publishes); 70 %: after the run replaced its checkpoint 1..4 times (a new
-    inode each time: tmp + rename), then 0..30 ms more (inside the next rows, publishes,
-    snapshot or checkpoint)."""
-    t0 = time.time()
-    if rng.random() < 0.3:
-        time.sleep(rng.uniform(0.0, 0.15))
-        return time.time() - t0
-    need, last = rng.randint(1, 4), ckpt_id(ckpt)
-    while need > 0 and p.poll() is None:
-        time.sleep(0.002)
-        cur = ckpt_id(ckpt)
-        if cur is not None and cur != last:
-            need, last = need - 1, cur
-    time.sleep(rng.uniform(0.0, 0.03))
-    return time.time() - t0
 
 
 def trial(a, ref, prefix, rng, t_ref):

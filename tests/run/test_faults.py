@@ -2,8 +2,9 @@
 """tests/run: faults of the whole chemopost program (CTest, label unit; issue 9 "Faults").
 
 usage: test_faults.py --exe CHEMOPOST --src SOURCE_DIR --work DIR CASE
-CASE: kills    | SIGKILL at 5 random moments (fixed seed) of a small.ini run with output every
-                 2 steps, checkpoints every 30, snapshots every 50; after each kill the run file
+CASE: kills    | SIGKILL at 5 random moments (fixed seed; wait_for_kill: early, or after the
+                 1st..4th checkpoint of the process) of a 1000-step small.ini run with output
+                 every 2 steps, checkpoints every 30, snapshots every 50; after each kill the run file
                  opens and its time series is consistent (time strictly increasing; every column
                  of one length: the file on disk is always a whole image written by rename, issue
                  19; also after kills inside a restart's rebuild of the file), the checkpoint is
@@ -102,10 +103,44 @@ def ckpt_complete(path):
 
 
 # ---- kills: SIGKILL at random moments, restart after each, compare bitwise -------------------
-# a checkpoint every 30 steps (it was 10: with the run file published before each checkpoint, 2
-# fsyncs more each, the run took 47 s under load 9 and the case hit its 120 s timeout)
-FAST = ["--set", "run.output_interval=0.00334 s", "--set", "run.checkpoint_interval=0.0501 s",
-        "--set", "run.snapshot_interval=0.0835 s"]
+# 1000 steps, a checkpoint every 30 (it was 2000 steps and every 10: with the run file
+# published before each checkpoint, 2 fsyncs more each, and at nice 19 beside full-speed jobs,
+# load 9-15 on the 2 cores, the uninterrupted run took 36-47 s and the case hit its 120 s
+# timeout, 2026-12-22)
+FAST = ["--set", "run.duration=1.67 s", "--set", "run.output_interval=0.00334 s",
+        "--set", "run.checkpoint_interval=0.0501 s", "--set", "run.snapshot_interval=0.0835 s"]
+FAST_ROWS = 501
+
+
+def ckpt_id(path):
+    """(inode, mtime) of the checkpoint: a new one each time the run replaces it."""
+    try:
+        st = os.stat(path)
+        return (st.st_ino, st.st_mtime_ns)
+    except OSError:
+        return None
+
+
+def wait_for_kill(p, ckpt, rng):
+    """Wait for the moment of a kill; returns the seconds since the start. Measured in the
+    run's progress where it matters, so that a loaded machine does not move every kill into
+    the start of the process (at load 15 every wall-clock delay of 0.05-0.5 s fell before the
+    first row): 30 %: 0..150 ms after the start (a restart's rebuild of the run file, its first
+    publishes); 70 %: after the run replaced its checkpoint 1..4 times (tmp + rename: a new
+    inode each time), then 0..30 ms more (inside the next rows, publishes, snapshot or
+    checkpoint)."""
+    t0 = time.time()
+    if rng.random() < 0.3:
+        time.sleep(rng.uniform(0.0, 0.15))
+        return time.time() - t0
+    need, last = rng.randint(1, 4), ckpt_id(ckpt)
+    while need > 0 and p.poll() is None:
+        time.sleep(0.002)
+        cur = ckpt_id(ckpt)
+        if cur is not None and cur != last:
+            need, last = need - 1, cur
+    time.sleep(rng.uniform(0.0, 0.03))
+    return time.time() - t0
 COMMON = ["--no-plot", "--quiet", "--threads", "1"]
 
 
@@ -127,10 +162,9 @@ def case_kills(a):
         resumed = os.path.exists(ck)
         if resumed:
             args += ["--restart", ck]
-        delay = rng.uniform(0.05, min(0.5, 0.2 * t_ref))
         p = subprocess.Popen([a.exe, *args], cwd=w, stdout=subprocess.DEVNULL,
                              stderr=subprocess.PIPE, text=True)
-        time.sleep(delay)
+        delay = wait_for_kill(p, ck, rng)
         if p.poll() is not None:
             err = p.stderr.read()
             p.stderr.close()
@@ -138,8 +172,8 @@ def case_kills(a):
                 check(False, f"segment {segments} ({'restart' if resumed else 'fresh'}) exited "
                       f"{p.returncode} before its kill at {delay:.2f} s: {err.strip()[:200]}")
                 break
-            # the machine ran faster than during the reference (the delays scale with its
-            # time): not a failure; the kills go on with a fresh run of the same prefix
+            # (a kill that waited for more checkpoints than the run had left): not a
+            # failure; the kills go on with a fresh run of the same prefix
             print(f"NOTE segment {segments} finished before its kill at {delay:.2f} s: "
                   "starting the run afresh")
             for ext in (".h5", ".ckpt", ".xmf"):
@@ -212,7 +246,7 @@ def case_kills(a):
           f"the snapshot folder holds exactly the {len(linked)} linked snapshot files, no .tmp"
           + ("" if whole == linked else f" (files {len(whole)}, links {len(linked)})"))
     ok, rows, why = series_state(cut + ".h5")
-    check(ok and rows == 1001, f"time series complete: {rows} rows (1001 expected) {why}")
+    check(ok and rows == FAST_ROWS, f"time series complete: {rows} rows ({FAST_ROWS} expected) {why}")
     xmf_ok = os.path.exists(cut + ".xmf") and not os.path.exists(cut + ".xmf.tmp")
     try:
         ET.parse(cut + ".xmf")
