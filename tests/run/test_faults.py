@@ -366,16 +366,18 @@ def case_diskfull(a):
             xok = False
         check(xok and not os.path.exists(xmf + ".tmp"), "XDMF index still parses, no .xmf.tmp left")
         umount(mnt)
-        # 2: a checkpoint (275 KB for small.ini) that does not fit in 384 KiB beside the run file
-        # (~150 KB; its rewrite before the checkpoint needs 2 x 150 KB, which fits). Without
-        # snapshots: each snapshot file (52 KB here) would fill the disk before the checkpoint
-        why = try_mount(mnt, "size=384k")
+        # 2: a checkpoint that does not fit in 512 KiB beside the run file (~150 KB; its rewrite
+        # before the checkpoint needs 2 x 150 KB, which fits): on a 24 x 24 x 8 lattice the
+        # checkpoint is 4 x that of small.ini (~1.1 MB double, ~0.55 MB float; small.ini's own,
+        # 140 KB in float, is smaller than the run file, which then fills the disk first).
+        # Without snapshots: each snapshot file would fill the disk before the checkpoint
+        why = try_mount(mnt, "size=512k")
         if why:
             skip(f"disk full (checkpoint): cannot mount a tmpfs ({why})")
             return
         p = os.path.join(mnt, "ck")
         rc, out, err = run(a.exe, "run", small(a.src), "--set", "run.snapshot_interval=0 s",
-                           "--output", p, *COMMON, cwd=w)
+                           "--set", "domain.size=24 x 24 x 8 cells", "--output", p, *COMMON, cwd=w)
         check(rc == 4 and p + ".ckpt" in err,
               f"checkpoint does not fit: exit 4 naming the .ckpt (rc {rc}: {err.strip()[:160]})")
         check(not os.path.exists(p + ".ckpt.tmp") and not os.path.exists(p + ".ckpt"),
