@@ -1,26 +1,31 @@
 /* test_output_kill.c — crash consistency of the run file, measured.
  *
  * A forked child writes a run file: per output interval one H5MD frame and
- * one time-series row (cp_output_append_row flushes), every 4th row a field
- * snapshot (its own file PREFIX.fields/NNNNNN.h5, tmp + fsync + rename, and
- * an external link /fields/NNNNNN in the run file). After each completed
- * append or snapshot it reports the row and snapshot counts through a pipe.
- * The parent SIGKILLs it after a random 20..250 ms, then opens the file with
- * the C API (and, every few rounds, with h5py) and checks that at least the
- * reported rows are there with the right values and that every reported
- * snapshot reads back whole from its file and with chemopost's reader
- * cp_flowfield_read (all asserted). The run file's links /fields/NNNNNN are
- * its metadata and can still be torn (1 of 410 kills, 2026-12-13): counted
- * and reported, not asserted (readers fall back on the files, a restart
- * relinks them).
- * Before snapshots were files of their own, 1 kill in ~200-400 lost a flushed
- * snapshot (a SIGKILL can tear a multi-page metadata write; 2026-12-13).
- * CP_KILL_ROUNDS=N sets the rounds (default 40).
+ * one time-series row, every 4th row a field snapshot (its own file
+ * PREFIX.fields/NNNNNN.h5, tmp + fsync + rename, and an external link
+ * /fields/NNNNNN in the run file). The run file lives in memory and is
+ * published whole (PREFIX.h5.tmp, fsync, rename: driver/README.md, crash
+ * consistency); cp_output_append_row publishes when that costs at most 2 % of
+ * the wall time, a snapshot always. After each append or snapshot the child
+ * reports the published row count (cp_output_published_rows) and the snapshot
+ * count through a pipe. The parent SIGKILLs it at a random moment of its
+ * progress (kill_after: inside creation, or after 1..24 reports), then
+ * opens the file with the C API (and, every few rounds, with h5py) and checks
+ * that the file opens, holds at least the published rows with the right
+ * values (all columns and the trajectory alike: an image is whole), and that
+ * every reported snapshot reads back from its file, through its link and with
+ * chemopost's reader cp_flowfield_read (all asserted).
+ * History: with the file updated in place, a kill inside a flush tore its
+ * metadata: links in ~1 of 400 kills (2026-12-13), the whole file ("truncated
+ * file", "incorrect metadata checksum") in ~1 of 300 kills of restarted runs
+ * (issue 19). CP_KILL_ROUNDS=N sets the rounds (default 40; no new round after
+ * 90 s once 8 are done, 30 s for the latest format), CP_KILL_SEED the
+ * seed of the kill delays (default 19).
  *
- * Asserted for the format the driver uses (HDF5 1.8 objects, "v18"); the
- * "latest" format (superblock v3) is measured and reported only, because
- * HDF5 1.10 refuses to open such a file after a crash without h5clear -s.
- * argv[1]: scratch folder. */
+ * Asserted for the format the driver uses (HDF5 1.8 objects, "v18") and for
+ * the "latest" format (superblock v3): its status flag, which made a file
+ * updated in place unopenable after a kill without h5clear -s, is cleared in
+ * a published image. argv[1]: scratch folder. */
 #include "cp_test.h"
 #include "flowfield.h"
 #include "output.h"
@@ -80,13 +85,14 @@ static void writer(const char *path, int latest, int fd)
         double row[NCOL];
         for (int i = 0; i < NCOL; i++) row[i] = (double)k + 1000.0 * i;
         if (cp_output_append_row(o, row, &m) != CP_OK) _exit(3);
-        long done[2] = {k + 1, cp_output_snapshots(o)};
+        long done[2] = {cp_output_published_rows(o), cp_output_snapshots(o)};
         if (write(fd, done, sizeof done) != (ssize_t)sizeof done) _exit(4);
         if (k % 4 == 3) {
             for (int c = 0; c < N3 * N3 * N3; c++) field[c] = (double)k;
             cp_output_field f[2] = {{"rho", "kg/m^3", 1, CP_OUT_F64, {field}},
                                     {"u", "m/s", 3, CP_OUT_F64, {field, field, field}}};
             if (cp_output_snapshot(o, k, (double)k, f, 2, &pos[0][0], &m) != CP_OK) _exit(3);
+            done[0] = cp_output_published_rows(o); /* a snapshot publishes every row */
             done[1] = cp_output_snapshots(o);
             if (write(fd, done, sizeof done) != (ssize_t)sizeof done) _exit(4);
         }
@@ -215,7 +221,33 @@ static long check_file(const char *path, int latest_fmt, long reported, long sna
     return result;
 }
 
-static void run(const char *dir, int latest, int rounds, int assert_all)
+/* Wait for the moment of the kill, measured in the writer's progress, not in
+ * wall time (a wall-clock delay on a loaded machine killed most writers before
+ * their first row, and the test failed for want of kills): one round in 8
+ * kills 0..20 ms after the fork (inside the creation of the file, with the
+ * previous round's file still there), the others after 1..24 reports (rows
+ * and snapshots plus 0..15 ms, somewhere inside the next append, publish or
+ * snapshot. Keeps the last report in *reported, *snaps. */
+static void kill_after(int fd, long *reported, long *snaps)
+{
+    const int target = rand() % 8 == 0 ? 0 : rand() % 24 + 1;
+    long x[2];
+    for (int k = 0; k < target && read(fd, x, sizeof x) == (ssize_t)sizeof x; k++) {
+        *reported = x[0];
+        *snaps = x[1];
+    }
+    struct timespec ts = {0, (long)(rand() % (target ? 16 : 21)) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+static double wall_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void run(const char *dir, int latest, int rounds, double budget_s, int assert_all)
 {
     char path[1024];
     snprintf(path, sizeof path, "%s/kill-%s.h5", dir, latest ? "latest" : "v18");
@@ -223,7 +255,13 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
     int lost_file = 0, lost_link = 0, lost_reader = 0, snaps_checked = 0;
     long max_snaps = 0;
     long min_extra = 1L << 30, max_rows = 0;
-    for (int r = 0; r < rounds; r++) {
+    /* at most `rounds` rounds, and no new one after budget_s once 8 are done: each
+     * report of the writer costs fsyncs, which took ~0.1-0.4 s each on the shared
+     * machine under load (a 40-round run then took 4.5 min and hit the 300 s
+     * timeout); tests/run/stress_kills.py is the long measurement */
+    const double t0 = wall_s();
+    int done_rounds = 0;
+    for (int r = 0; r < rounds && (r < 8 || wall_s() - t0 < budget_s); r++, done_rounds++) {
         int p[2];
         if (pipe(p) != 0) return;
         pid_t pid = fork();
@@ -232,12 +270,11 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
             writer(path, latest, p[1]);
         }
         close(p[1]);
-        struct timespec ts = {0, (long)(rand() % 231 + 20) * 1000000L};
-        nanosleep(&ts, NULL);
+        long reported = 0, snaps = 0, x[2];
+        kill_after(p[0], &reported, &snaps);
         kill(pid, SIGKILL);
         int st;
         waitpid(pid, &st, 0);
-        long reported = 0, snaps = 0, x[2];
         while (read(p[0], x, sizeof x) == (ssize_t)sizeof x) {
             reported = x[0];
             snaps = x[1];
@@ -263,7 +300,7 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
         } else {
             damaged++;
         }
-        if (rows >= 0 && r % 5 == 0) {
+        if (rows >= 0 && r % 10 == 0) {
             char cmd[1400];
             snprintf(cmd, sizeof cmd,
                      "/usr/bin/python3 -c \"import h5py,sys; f=h5py.File('%s','r'); "
@@ -280,27 +317,23 @@ static void run(const char *dir, int latest, int rounds, int assert_all)
            "but short/wrong; %d reported snapshots checked: %d kills lost a snapshot file, %d "
            "one for chemopost's reader, %d a link in the run file; up to %ld rows and %ld "
            "snapshots; h5py read %d of %d\n",
-           latest ? "latest" : "v18", rounds, early, ok, ok ? min_extra : 0L, unopenable,
+           latest ? "latest" : "v18", done_rounds, early, ok, ok ? min_extra : 0L, unopenable,
            damaged, snaps_checked, lost_file, lost_reader, lost_link, max_rows, max_snaps, py_ok,
            py_tried);
     if (assert_all) {
         const char *fmt = latest ? "latest" : "v18";
-        cp_check(ok == rounds - early && ok > rounds / 2,
+        cp_check(ok == done_rounds - early && ok > done_rounds / 2,
                  "%s: after SIGKILL the file opens and holds every flushed row (%d/%d)", fmt, ok,
-                 rounds - early);
+                 done_rounds - early);
         cp_check(lost_file == 0 && max_snaps > 0,
                  "%s: every reported snapshot reads back whole from its file (%d snapshots in %d "
-                 "kills, %d kills lost one)", fmt, snaps_checked, rounds - early, lost_file);
+                 "kills, %d kills lost one)", fmt, snaps_checked, done_rounds - early, lost_file);
         cp_check(lost_reader == 0,
                  "%s: every reported snapshot reads back with cp_flowfield_read (%d kills lost "
                  "one)", fmt, lost_reader);
-        /* the links are metadata of the run file, which a SIGKILL can tear (1 of 410 kills
-         * measured, 2026-12-13: the whole /fields group); the snapshot files stay whole, the
-         * readers fall back on them and a restart rebuilds the links: reported, not asserted */
-        if (lost_link)
-            printf("NOTE  %s: %d of %d kills tore the run file's /fields links (the snapshot files "
-                   "are whole; readers use them, a restart relinks them)\n", fmt, lost_link,
-                   rounds - early);
+        /* the links are metadata of the run file: whole in a published image */
+        cp_check(lost_link == 0, "%s: every reported snapshot reads back through its link in the "
+                 "run file (%d kills lost one)", fmt, lost_link);
         cp_check(py_ok == py_tried, "%s: h5py reads the killed file (%d/%d)", fmt, py_ok, py_tried);
     }
 }
@@ -310,10 +343,13 @@ int main(int argc, char **argv)
     const char *dir = argc > 1 ? argv[1] : ".";
     make_dirs(dir);
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    srand((unsigned)time(NULL) ^ (unsigned)getpid());
+    /* a fixed seed (CP_KILL_SEED varies it): the kill delays repeat; where they
+     * land in the writer still varies with the machine's load */
+    const char *seed = getenv("CP_KILL_SEED");
+    srand(seed ? (unsigned)strtoul(seed, NULL, 10) : 19u);
     const char *env = getenv("CP_KILL_ROUNDS"); /* more rounds for a measurement */
     int rounds = env && atoi(env) > 0 ? atoi(env) : 40;
-    run(dir, 0, rounds, 1);
-    run(dir, 1, 10, 0); /* measured, reported, not asserted */
+    run(dir, 0, rounds, 90.0, 1);
+    run(dir, 1, 10, 30.0, 1);
     return cp_test_finish();
 }

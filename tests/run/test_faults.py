@@ -2,12 +2,13 @@
 """tests/run: faults of the whole chemopost program (CTest, label unit; issue 9 "Faults").
 
 usage: test_faults.py --exe CHEMOPOST --src SOURCE_DIR --work DIR CASE
-CASE: kills    | SIGKILL at 5 random moments (fixed seed) of a small.ini run with output every
-                 2 steps, checkpoints every 10, snapshots every 50; after each kill the run file
-                 opens and its time series is consistent (time strictly increasing; columns of
-                 one length, except that a kill inside a row's H5Fflush may leave that one row
-                 in only some columns: HDF5 has no atomic multi-dataset append; a NOTE line says
-                 so; also after kills inside a restart's rebuild of the file), the checkpoint is absent or complete (CRC) and accepted by
+CASE: kills    | SIGKILL at 5 random moments (fixed seed; wait_for_kill: early, or after the
+                 1st..4th checkpoint of the process) of a 1000-step small.ini run with output
+                 every 2 steps, checkpoints every 30, snapshots every 50; after each kill the run file
+                 opens and its time series is consistent (time strictly increasing; every column
+                 of one length: the file on disk is always a whole image written by rename, issue
+                 19; also after kills inside a restart's rebuild of the file), the checkpoint is
+                 absent or complete (CRC) and accepted by
                  --restart; the run is continued after each kill and ends bitwise identical to an
                  uninterrupted run (checkpoint bytes, time series, trajectories, snapshots)
       diskfull | the run file on a 256 KiB tmpfs (root only, else SKIP): exit 4 naming the
@@ -102,8 +103,44 @@ def ckpt_complete(path):
 
 
 # ---- kills: SIGKILL at random moments, restart after each, compare bitwise -------------------
-FAST = ["--set", "run.output_interval=0.00334 s", "--set", "run.checkpoint_interval=0.0167 s",
-        "--set", "run.snapshot_interval=0.0835 s"]
+# 1000 steps, a checkpoint every 30 (it was 2000 steps and every 10: with the run file
+# published before each checkpoint, 2 fsyncs more each, and at nice 19 beside full-speed jobs,
+# load 9-15 on the 2 cores, the uninterrupted run took 36-47 s and the case hit its 120 s
+# timeout, 2026-12-22)
+FAST = ["--set", "run.duration=1.67 s", "--set", "run.output_interval=0.00334 s",
+        "--set", "run.checkpoint_interval=0.0501 s", "--set", "run.snapshot_interval=0.0835 s"]
+FAST_ROWS = 501
+
+
+def ckpt_id(path):
+    """(inode, mtime) of the checkpoint: a new one each time the run replaces it."""
+    try:
+        st = os.stat(path)
+        return (st.st_ino, st.st_mtime_ns)
+    except OSError:
+        return None
+
+
+def wait_for_kill(p, ckpt, rng):
+    """Wait for the moment of a kill; returns the seconds since the start. Measured in the
+    run's progress where it matters, so that a loaded machine does not move every kill into
+    the start of the process (at load 15 every wall-clock delay of 0.05-0.5 s fell before the
+    first row): 30 %: 0..150 ms after the start (a restart's rebuild of the run file, its first
+    publishes); 70 %: after the run replaced its checkpoint 1..4 times (tmp + rename: a new
+    inode each time), then 0..30 ms more (inside the next rows, publishes, snapshot or
+    checkpoint)."""
+    t0 = time.time()
+    if rng.random() < 0.3:
+        time.sleep(rng.uniform(0.0, 0.15))
+        return time.time() - t0
+    need, last = rng.randint(1, 4), ckpt_id(ckpt)
+    while need > 0 and p.poll() is None:
+        time.sleep(0.002)
+        cur = ckpt_id(ckpt)
+        if cur is not None and cur != last:
+            need, last = need - 1, cur
+    time.sleep(rng.uniform(0.0, 0.03))
+    return time.time() - t0
 COMMON = ["--no-plot", "--quiet", "--threads", "1"]
 
 
@@ -118,22 +155,31 @@ def case_kills(a):
         return
     rng = random.Random(int(os.environ.get("CP_FAULT_SEED", "20269")))  # vary to hunt
     kills, restarts, segments = 0, 0, 0
-    while kills < 5 and segments < 12:
+    while kills < 5 and segments < 30:
         segments += 1
         ck = cut + ".ckpt"
         args = ["run", small(a.src), *FAST, "--output", cut, *COMMON]
         resumed = os.path.exists(ck)
         if resumed:
             args += ["--restart", ck]
-        delay = rng.uniform(0.05, min(0.5, 0.2 * t_ref))
         p = subprocess.Popen([a.exe, *args], cwd=w, stdout=subprocess.DEVNULL,
                              stderr=subprocess.PIPE, text=True)
-        time.sleep(delay)
+        delay = wait_for_kill(p, ck, rng)
         if p.poll() is not None:
             err = p.stderr.read()
-            check(p.returncode == 0, f"segment {segments} ({'restart' if resumed else 'fresh'}) "
-                  f"finished before its kill at {delay:.2f} s, exit {p.returncode} {err.strip()[:200]}")
-            break
+            p.stderr.close()
+            if p.returncode != 0:
+                check(False, f"segment {segments} ({'restart' if resumed else 'fresh'}) exited "
+                      f"{p.returncode} before its kill at {delay:.2f} s: {err.strip()[:200]}")
+                break
+            # (a kill that waited for more checkpoints than the run had left): not a
+            # failure; the kills go on with a fresh run of the same prefix
+            print(f"NOTE segment {segments} finished before its kill at {delay:.2f} s: "
+                  "starting the run afresh")
+            for ext in (".h5", ".ckpt", ".xmf"):
+                if os.path.exists(cut + ext):
+                    os.unlink(cut + ext)
+            continue
         p.send_signal(signal.SIGKILL)
         p.wait()
         p.stderr.close()
@@ -141,11 +187,11 @@ def case_kills(a):
         restarts += resumed
         what = f"kill {kills} at {delay:.3f} s into a {'restarted' if resumed else 'fresh'} run"
         if os.path.exists(cut + ".h5"):
-            ok, rows, why = series_state(cut + ".h5", torn_ok=True)
+            ok, rows, why = series_state(cut + ".h5")
             if not ok and os.path.exists(cut + ".h5"):
                 shutil.copy(cut + ".h5", cut + f".kill{kills}.h5")
-            # cp_output_reopen rebuilds the file into PREFIX.h5.restart.tmp and renames it:
-            # a kill during a restart leaves the old file or the new one, never a broken one
+            # the run file is only ever replaced whole (PREFIX.h5.tmp, fsync, rename), also by
+            # a restart's rebuild: a kill leaves the old image or the new one, never a torn one
             check(ok, f"{what}: run file opens, time series consistent ({rows} rows)"
                   f"{' ' + why if why else ''}")
             # a snapshot file is renamed into place only when complete, and linked after that:
@@ -200,7 +246,7 @@ def case_kills(a):
           f"the snapshot folder holds exactly the {len(linked)} linked snapshot files, no .tmp"
           + ("" if whole == linked else f" (files {len(whole)}, links {len(linked)})"))
     ok, rows, why = series_state(cut + ".h5")
-    check(ok and rows == 1001, f"time series complete: {rows} rows (1001 expected) {why}")
+    check(ok and rows == FAST_ROWS, f"time series complete: {rows} rows ({FAST_ROWS} expected) {why}")
     xmf_ok = os.path.exists(cut + ".xmf") and not os.path.exists(cut + ".xmf.tmp")
     try:
         ET.parse(cut + ".xmf")
@@ -251,7 +297,9 @@ def case_diskfull(a):
     dref = datasets(ref + ".h5")
     mnt = os.path.join(w, "tiny")
     os.makedirs(mnt)
-    why = try_mount(mnt, "size=256k")
+    # 512 KiB: the run file is rewritten whole through PREFIX.h5.tmp (issue 19), so it needs
+    # room for two copies of itself (~150 KB at the first row of this run)
+    why = try_mount(mnt, "size=512k")
     if why:
         skip(f"disk full: cannot mount a tmpfs ({why})")
         return
@@ -283,7 +331,7 @@ def case_diskfull(a):
                         ["particles/posts/position/" + k for k in ("value", "step", "time")]
                 # every snapshot in the file, listed or not: one whose XDMF rewrite hit the
                 # full disk is whole in the HDF5 file and must equal the reference
-                in_file = ["fields/" + g for g in f["fields"]]
+                in_file = ["fields/" + g for g in f["fields"]] if "fields" in f else []
                 for g in in_file:
                     names += [g + "/" + d for d in f[g]]
                 nsnap_file = len(in_file)
@@ -317,15 +365,19 @@ def case_diskfull(a):
         except Exception:  # noqa: BLE001
             xok = False
         check(xok and not os.path.exists(xmf + ".tmp"), "XDMF index still parses, no .xmf.tmp left")
-        for f in os.listdir(mnt):
-            q = os.path.join(mnt, f)
-            shutil.rmtree(q) if os.path.isdir(q) else os.unlink(q)
-        # 2: a checkpoint (275 KB for small.ini) that does not fit. Without snapshots: each
-        # snapshot file (52 KB here) carries ~6 KB of HDF5 file overhead, and the run file with
-        # two of them and the XDMF rewrite already fill the 256 KiB before the first checkpoint
+        umount(mnt)
+        # 2: a checkpoint that does not fit in 512 KiB beside the run file (~150 KB; its rewrite
+        # before the checkpoint needs 2 x 150 KB, which fits): on a 24 x 24 x 8 lattice the
+        # checkpoint is 4 x that of small.ini (~1.1 MB double, ~0.55 MB float; small.ini's own,
+        # 140 KB in float, is smaller than the run file, which then fills the disk first).
+        # Without snapshots: each snapshot file would fill the disk before the checkpoint
+        why = try_mount(mnt, "size=512k")
+        if why:
+            skip(f"disk full (checkpoint): cannot mount a tmpfs ({why})")
+            return
         p = os.path.join(mnt, "ck")
         rc, out, err = run(a.exe, "run", small(a.src), "--set", "run.snapshot_interval=0 s",
-                           "--output", p, *COMMON, cwd=w)
+                           "--set", "domain.size=24 x 24 x 8 cells", "--output", p, *COMMON, cwd=w)
         check(rc == 4 and p + ".ckpt" in err,
               f"checkpoint does not fit: exit 4 naming the .ckpt (rc {rc}: {err.strip()[:160]})")
         check(not os.path.exists(p + ".ckpt.tmp") and not os.path.exists(p + ".ckpt"),
