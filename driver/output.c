@@ -1528,8 +1528,18 @@ static cp_status rebuild(cp_output *o, const char *path, const cp_output_info *i
                         "the run file of this scenario?", path, nm);
             break;
         }
-        hsize_t n = (hsize_t)rows;
-        if (H5Dset_extent(d, &n) < 0) s = h5_fail(msg, tmp, "truncating a time series");
+        /* fewer rows than the checkpoint counts (a run file older than its checkpoint,
+         * e.g. a rename lost in a power cut, or another run's file): refused, not
+         * padded with fill values */
+        hsize_t n = (hsize_t)rows, have = 0;
+        hid_t sp = H5Dget_space(d);
+        if (sp >= 0) H5Sget_simple_extent_dims(sp, &have, NULL);
+        if (sp >= 0) H5Sclose(sp);
+        if (have < n)
+            s = cp_fail(msg, CP_ERR_IO, "run file '%s' holds %llu rows of '%s', the checkpoint "
+                        "counts %ld: it is older than the checkpoint; start the run afresh",
+                        path, (unsigned long long)have, nm, rows);
+        else if (H5Dset_extent(d, &n) < 0) s = h5_fail(msg, tmp, "truncating a time series");
         H5Dclose(d);
     }
     if (s == CP_OK && o->n_posts > 0) {
