@@ -167,10 +167,24 @@ def case_restart(a):
     check(rc == 0, "uninterrupted run exits 0 (%.1f s)" % (time.time() - t0))
     p = subprocess.Popen([a.exe, "run", small(a.src), *LONG, "--output", cut, "--no-plot", "--quiet",
                           "--threads", "1"], cwd=w, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # Kill at a moment of the run's progress, not of the clock: once its SECOND checkpoint
+    # has replaced the first (a new inode: tmp + rename), then one output interval later,
+    # so rows after the checkpoint exist and must be dropped. 8 of its 10 checkpoint
+    # intervals are still ahead, so a fast machine cannot finish the run before the kill
+    # (a fixed 0.3 s did, in float on a quiet machine: 10 000 steps take ~0.5 s there).
     t0 = time.time()
-    while not os.path.exists(cut + ".ckpt") and p.poll() is None and time.time() - t0 < 60:
-        time.sleep(0.01)
-    time.sleep(0.3)  # let it run past the checkpoint: rows after it must be dropped
+    first = None
+    while p.poll() is None and time.time() - t0 < 60:
+        try:
+            ino = os.stat(cut + ".ckpt").st_ino
+        except FileNotFoundError:
+            ino = None
+        if first is None:
+            first = ino
+        elif ino is not None and ino != first:
+            break
+        time.sleep(0.001)
+    time.sleep(0.005)
     killed = p.poll() is None
     if killed:
         p.send_signal(signal.SIGKILL)
