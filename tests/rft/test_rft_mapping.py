@@ -23,45 +23,21 @@ the tip deflection is 1e-3 L (linear: (delta/L)^2 = 1e-6). Checks:
 5. refused (exit 2): F = 0, -1, 'x', inf, no value, --map-kappa with
    --bending-factor.
 
-Prints one PASS/FAIL line per check and "N passed, N failed"; exit 1 if any failed.
+Prints one ok/FAIL line per check (tests/run/runlib.py) and "N passed, N failed"; exit 1 if any failed.
 """
 import argparse
 import os
 import re
-import shutil
-import subprocess
 import sys
 
 import h5py
 import numpy as np
 
-CELLS = (12, 12, 8)  # tests/run/small.ini
-DX = 100e-6
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "run"))
+from runlib import check, finish, fresh, run, small, write_shear_flow  # noqa: E402
+
 G = 0.02             # shear rate, 1/s
 KAPPA = 500e-18      # N m^2 (500 pN mm^2)
-count = {"passed": 0, "failed": 0}
-
-
-def check(ok, what):
-    count["passed" if ok else "failed"] += 1
-    print(("PASS  " if ok else "FAIL  ") + what)
-    sys.stdout.flush()
-
-
-def write_flow(path):
-    nx, ny, nz = CELLS
-    z = (np.arange(nz) + 0.5) * DX
-    with h5py.File(path, "w") as f:
-        f.attrs["cells"] = np.array(CELLS, dtype=np.int32)
-        f.attrs["dx"] = DX
-        f.attrs["origin"] = np.zeros(3)
-        f.attrs["size"] = np.array(CELLS, float) * DX
-        grp = f.create_group("fields/000000")
-        grp.attrs["time"] = 0.0
-        grp.attrs["step"] = 0
-        u = np.zeros((nz, ny, nx, 3))
-        u[:, :, :, 0] = G * z[:, None, None]
-        grp.create_dataset("u", data=u)
 
 
 def main():
@@ -71,29 +47,25 @@ def main():
     ap.add_argument("--work", required=True)
     a = ap.parse_args()
     exe = os.path.abspath(a.exe)
-    w = a.work
-    shutil.rmtree(w, ignore_errors=True)
-    os.makedirs(w)
-    ini = os.path.join(os.path.abspath(a.src), "tests", "run", "small.ini")
+    w = fresh(a.work)
+    ini = small(os.path.abspath(a.src))
     flow = os.path.join(w, "shear.h5")
-    write_flow(flow)
+    write_shear_flow(flow, [0.0], [G])
 
     def rft(out, *extra):
-        p = subprocess.run([exe, "rft", ini, "--flow", flow, "--snapshot", "0", "--post",
-                            "passive", "--set", "post passive.kappa_b=500 pN mm^2",
-                            "--set", "run.duration=6 s", "--output", os.path.join(w, out),
-                            "--no-plot", *extra], cwd=w, capture_output=True, text=True,
-                           timeout=120)
+        rc, stdout, stderr = run(exe, "rft", ini, "--flow", flow, "--snapshot", "0", "--post",
+                                 "passive", "--set", "post passive.kappa_b=500 pN mm^2",
+                                 "--set", "run.duration=6 s", "--output", os.path.join(w, out),
+                                 "--no-plot", *extra, cwd=w)
         res = None
-        if p.returncode == 0:
+        if rc == 0:
             with h5py.File(os.path.join(w, out + ".h5"), "r") as f:
                 ts = f["timeseries"]
                 res = {k: ts[k][:] for k in ts.keys()}
                 res["attrs"] = dict(f["rft"].attrs)
-        return p.returncode, p.stdout, p.stderr, res
+        return rc, stdout, stderr, res
 
-    hp = subprocess.run([exe, "--help"], capture_output=True, text=True)
-    m = re.search(r"--map-kappa \(F = ([0-9.eE+-]+)", hp.stdout)
+    m = re.search(r"--map-kappa \(F = ([0-9.eE+-]+)", run(exe, "--help")[1])
     check(m is not None, "--help names --map-kappa and its factor")
     F = float(m.group(1)) if m else float("nan")
 
@@ -156,10 +128,6 @@ def main():
     return finish()
 
 
-def finish():
-    print("%d passed, %d failed" % (count["passed"], count["failed"]))
-    return 1 if count["failed"] else 0
-
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

@@ -34,32 +34,10 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'run'))
-from runlib import check, finish, fresh, run, small  # noqa: E402
+from runlib import check, finish, fresh, run, small, write_shear_flow as write_flow  # noqa: E402
 
-CELLS = (12, 12, 8)        # tests/run/small.ini
-DX = 100e-6
 T = 3.34                   # small.ini's duration
 G0, G1 = 0.02, 0.2         # shear rate at t = 0 and t = T, 1/s
-
-
-def write_flow(path, times, rates, time_attr=True, ids=None):
-    """A run-file-like flow: u_x = rate_k * z at cell centres for snapshot k
-    (numbered ids[k], default k)."""
-    nx, ny, nz = CELLS
-    z = (np.arange(nz) + 0.5) * DX
-    with h5py.File(path, "w") as f:
-        f.attrs["cells"] = np.array(CELLS, dtype=np.int32)
-        f.attrs["dx"] = DX
-        f.attrs["origin"] = np.zeros(3)
-        f.attrs["size"] = np.array(CELLS, float) * DX
-        for k, (t, g) in enumerate(zip(times, rates)):
-            grp = f.create_group("fields/%06d" % (ids[k] if ids else k))
-            if time_attr:
-                grp.attrs["time"] = float(t)
-            grp.attrs["step"] = k
-            u = np.zeros((nz, ny, nx, 3))
-            u[:, :, :, 0] = g * z[:, None, None]
-            grp.create_dataset("u", data=u)
 
 
 def rate(t):

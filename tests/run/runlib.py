@@ -1,6 +1,7 @@
-"""runlib.py — what the end-to-end test scripts (tests/run, tests/rftcmp) share:
+"""runlib.py — what the end-to-end test scripts (tests/run, tests/rftcmp, tests/rft) share:
 PASS/FAIL bookkeeping with the closing "N passed, N failed" line, running the
-chemopost program, fresh work folders and the small test scenario."""
+chemopost program, fresh work folders, the small test scenario and a synthetic
+shear flow on its chamber."""
 import os
 import re
 import shutil
@@ -39,6 +40,33 @@ def fresh(d):
 def small(src):
     """The 12 x 12 x 8-cell scenario of the end-to-end tests."""
     return os.path.join(src, "tests", "run", "small.ini")
+
+
+SMALL_CELLS = (12, 12, 8)  # small()'s chamber
+SMALL_DX = 100e-6
+
+
+def write_shear_flow(path, times, rates, time_attr=True, ids=None):
+    """A run-file-like flow on small()'s chamber: u_x = rate_k * z at cell centres for
+    snapshot k (numbered ids[k], default k), which chemopost rft's trilinear
+    interpolation reproduces exactly (wall at z = 0)."""
+    import h5py
+    import numpy as np
+    nx, ny, nz = SMALL_CELLS
+    z = (np.arange(nz) + 0.5) * SMALL_DX
+    with h5py.File(path, "w") as f:
+        f.attrs["cells"] = np.array(SMALL_CELLS, dtype=np.int32)
+        f.attrs["dx"] = SMALL_DX
+        f.attrs["origin"] = np.zeros(3)
+        f.attrs["size"] = np.array(SMALL_CELLS, float) * SMALL_DX
+        for k, (t, g) in enumerate(zip(times, rates)):
+            grp = f.create_group("fields/%06d" % (ids[k] if ids else k))
+            if time_attr:
+                grp.attrs["time"] = float(t)
+            grp.attrs["step"] = k
+            u = np.zeros((nz, ny, nx, 3))
+            u[:, :, :, 0] = g * z[:, None, None]
+            grp.create_dataset("u", data=u)
 
 
 def finish():
