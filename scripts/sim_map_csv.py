@@ -40,9 +40,7 @@ def from_sweep(spec):
     out = []
     with open(path, newline="") as f:
         for r in csv.DictReader(f):
-            if r.get("role", "moved") not in ("moved", "post", "passive") and "n1" not in r:
-                continue
-            if not r.get("n1") or not r.get("n2"):
+            if not r.get("n1") or not r.get("n2"):  # the active posts' rows have no site
                 continue
             fv = r.get("f_mHz", r.get("frequency_mHz"))
             f_mhz = float(fv) if fv not in (None, "", "nan") else math.nan
