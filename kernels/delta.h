@@ -15,7 +15,15 @@
  * Walls: where the support crosses a wall the cells outside are dropped and
  * the remaining 1-D weights renormalised to sum to 1, so spreading conserves
  * force and interpolation stays the exact adjoint of spreading. There only the
- * zeroth moment holds; the first moment is lost (a one-sided kernel). A bead
+ * zeroth moment holds; the first moment is lost (a one-sided kernel). peskin4
+ * renormalises its even and its odd cells to 1/2 each instead, keeping its
+ * even-odd condition at the wall: the D3Q19 lattice in a bounce-back box
+ * carries the checkerboard j_z = A (-1)^(z + n) (uniform in x and y) as an
+ * exact, undamped eigenmode at any tau (its populations stay at equilibrium,
+ * bounce-back maps it onto itself), and a stencil that sees it lets stiff
+ * anchor springs pump it: with one-sum renormalisation the Fig. 8A array's
+ * 25 anchors made it grow e-fold every ~5 min until the Re watchdog stopped
+ * the run (issue 18; tests/step/test_step_checkerboard.c). A bead
  * on a wall axis is clamped to [0, n] for the stencil only (the steric wall
  * force of posts.h keeps beads well inside). Periodic axes wrap.
  *
@@ -83,7 +91,8 @@ static inline int cp_delta_first_cell(double X, int S)
 /* 1-D stencil of width S at position X on an axis of n cells: writes S cell
  * indices idx[] (all valid, 0..n-1) and weights w[] summing to 1. On a wall
  * axis cells beyond the walls get weight 0 (their index is clamped to a valid
- * cell so that loops can run the full width) and the rest are renormalised.
+ * cell so that loops can run the full width) and the rest are renormalised
+ * (peskin4: each parity to 1/2).
  * phi is one of the functions above; X must be finite. Returns the number of
  * support cells inside the domain (S, or fewer at a wall). */
 static inline int cp_delta_stencil(double (*phi)(double), int S, double X,
@@ -130,7 +139,22 @@ static inline int cp_delta_stencil(double (*phi)(double), int S, double X,
         w[k] = wk;
         sum += wk;
     }
-    if (dropped) {
+    if (dropped && shared) {
+        /* peskin4's even-odd condition (the weights on even and on odd
+         * cells sum to 1/2 each) is what keeps the lattice's checkerboard
+         * (-1)^i out of the interpolated velocity and out of the spread
+         * force. The lattice carries such a mode undamped (see the header),
+         * so a cut stencil renormalises each parity to 1/2 on its own:
+         * still a partition of unity, and the mode stays decoupled. Both
+         * parities keep a cell: X is clamped to [0, n], so at most the two
+         * cells beyond a wall drop out. */
+        double even = 0.0, odd = 0.0;
+        for (int k = 0; k < S; k++) {
+            if ((i0 + k) & 1) odd += w[k];
+            else even += w[k];
+        }
+        for (int k = 0; k < S; k++) w[k] *= 0.5 / (((i0 + k) & 1) ? odd : even);
+    } else if (dropped) {
         const double inv = 1.0 / sum;
         for (int k = 0; k < S; k++) w[k] *= inv;
     }

@@ -86,6 +86,26 @@ static void test_moments(void)
         e2 = fmax(e2, fabs(q - 0.375));
     }
     cp_check(e2 <= 1e-14, "peskin4: max |sum phi^2 - 3/8| = %.2e (tol 1e-14)", e2);
+    /* Peskin 4-point: the even-odd condition (even cells and odd cells each
+     * carry 1/2) in the interior and, by the parity renormalisation, at a
+     * wall cut too (it keeps the lattice's checkerboard decoupled:
+     * delta.h, tests/step/test_step_checkerboard.c); tol 1e-14, an exact
+     * identity up to the rounding of 2-term sums */
+    double eo = 0, eow = 0;
+    for (int r = 0; r < 10000; r++) {
+        double X = (r & 1) ? 3.0 + 14.0 * urand(&s) : 2.2 * urand(&s);
+        if (r % 4 == 2) X = 20.0 - X;
+        if (r < 3) X = 0.5 * r; /* on the wall face, half and one cell off it */
+        int id[4];
+        double w[4], even = 0;
+        int cut = cp_delta_stencil(cp_delta_peskin4, 4, X, 20, 0, id, w) < 4;
+        for (int i = 0; i < 4; i++)
+            if (!(id[i] & 1)) even += w[i];
+        if (cut) eow = fmax(eow, fabs(even - 0.5));
+        else eo = fmax(eo, fabs(even - 0.5));
+    }
+    cp_check(eo <= 1e-14, "peskin4: max |sum over even cells - 1/2| = %.2e interior (tol 1e-14)", eo);
+    cp_check(eow <= 1e-14, "peskin4: max |sum over even cells - 1/2| = %.2e where a wall cuts the stencil (tol 1e-14)", eow);
     /* the peskin4 stencil's shared-root weights (fast path) against the
      * kernel evaluated point by point (exact path); tolerance: a few
      * roundings of numbers below 1 (each path rounds its sqrt argument and

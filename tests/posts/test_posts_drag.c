@@ -44,9 +44,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* stated figures (measured here, 2026-12-14; kernels/RFT.md) */
-#define DRAG_RATIO_16 1.7306 /* zeta_c M0, 24 x 24 x 16 */
-#define DRAG_RATIO_10 2.0153 /* zeta_c M0, 24 x 24 x 10 (the paper's 1 mm) */
+/* stated figures (measured here, 2026-12-14; the drag remeasured 2026-12-22
+ * after the wall-cut stencil of peskin4 kept its even-odd condition, which
+ * moved the anchor bead's weights: -0.24 % and -0.35 %; kernels/POSTS.md) */
+#define DRAG_RATIO_16 1.7264 /* zeta_c M0, 24 x 24 x 16 */
+#define DRAG_RATIO_10 2.0083 /* zeta_c M0, 24 x 24 x 10 (the paper's 1 mm) */
 #define DRAG_TOL 1e-3
 #define BEND_MAP_24 0.4850   /* B / kappa_b of the RFT filament, 24 x 24 x 10 */
 #define BEND_MAP_TOL 3e-3
