@@ -4,6 +4,7 @@
 #include <ctype.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -301,6 +302,14 @@ cp_status cp_sim_check(const cp_scenario *s, const cp_sim_params *p, FILE *out, 
     return first;
 }
 
+/* v rounded down to 3 significant digits (v > 0): a limit that, printed,
+ * still passes (%.3g rounds to nearest: 3.996 would print as 4). */
+static double floor_3_digits(double v)
+{
+    const double scale = pow(10.0, 2.0 - floor(log10(v)));
+    return floor(v * scale) / scale;
+}
+
 cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg)
 {
     const cp_scenario *s = sim->sc;
@@ -323,12 +332,17 @@ cp_status cp_sim_check_reynolds(const cp_sim *sim, cp_msg *msg)
               z = (int)(cmax / ((size_t)s->n[0] * s->n[1]));
     const double re = mean * s->n[2] / nu_l;
     if (!(re > CP_STOKES_RE_MAX)) return CP_OK;
+    /* Re grows as s at a fixed physical flow: the largest s that passes */
+    const double s_ok = s->stokes_scale * CP_STOKES_RE_MAX / re;
+    char fix[96];
+    if (s_ok > 1) snprintf(fix, sizeof fix, "at most %.3g would pass", floor_3_digits(s_ok));
+    else snprintf(fix, sizeof fix, "only stokes_scale = 1 (no scaling) would pass");
     return cp_fail(msg, CP_ERR_UNSTABLE,
                    "the scaled flow's Re = s <|u|> H / nu = %.4g exceeds %g "
                    "(mean |u| = %.4g m/s; fastest cell (%d, %d, %d) at %.4g m/s): [numerics] "
-                   "stokes_scale = %g is too large for this flow, at most %.3g would pass",
+                   "stokes_scale = %g is too large for this flow, %s",
                    re, CP_STOKES_RE_MAX, mean * conv, x, y, z,
-                   vmax * conv, s->stokes_scale, s->stokes_scale * CP_STOKES_RE_MAX / re);
+                   vmax * conv, s->stokes_scale, fix);
 }
 
 double cp_sim_peclet(const cp_sim *sim, size_t *cell)

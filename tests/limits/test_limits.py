@@ -28,6 +28,7 @@ Usage: test_limits.py --exe build/double/chemopost --work DIR CASE
 """
 import argparse
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -210,6 +211,13 @@ def case_stokes(exe, work):
     rc, so, se = run(exe, "run", p, *out(work, "st_run"))
     check(rc == 3 and "the scaled flow's Re" in se and "cell (" in se and "unstable at step" in se,
           f"Re above 0.1 caught at run time (exit {rc}): {se.strip()[:300]}")
+    # the s it suggests passes: rounded down, not to nearest (3.996 once printed as 4);
+    # tolerance 1e-4: Re is printed to 4 digits
+    m_re = re.search(r"Re = s <\|u\|> H / nu = ([0-9.eE+-]+)", se)
+    m_s = re.search(r"at most ([0-9.eE+-]+) would pass", se)
+    ok = bool(m_re and m_s) and float(m_s.group(1)) * float(m_re.group(1)) / 40 <= 0.1 * (1 + 1e-4)
+    check(ok, "the suggested stokes_scale passes: " + (f"{m_s.group(1)} x Re {m_re.group(1)} / 40"
+          if m_re and m_s else "no suggestion in: " + se.strip()[:200]))
     # the scaled dt makes an enzyme's reaction fraction too large
     enz = SPECIES.format(D="1.4e-9 m^2/s", C0="50 mM") + \
         "[enzyme CAT]\nreactant = S\nr_m = 1e-10 mol/s\nK_M = 37.5 mM\n" + \
