@@ -20,7 +20,7 @@ build: deps
 	@cmake -S . -B $(BUILD) -DCP_REAL=$(CP_REAL) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) >/dev/null
 	@cmake --build $(BUILD) -j$(JOBS)
 
-# The main job: the default scenario (the paper's Fig. 1 scene, 1 h of
+# The main job: the default scenario (the paper's Fig. 1 scene, 2 h of
 # physical time, a few minutes on 2 cores); writes out/default.h5 (+ .xmf,
 # checkpoint) and its figures out/default_*.png.
 SCENARIO ?= driver/scenarios/default.ini
