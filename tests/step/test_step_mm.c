@@ -8,7 +8,17 @@
  * than the mean by ~ r/(D L) ~ 2e-4 of C here (half-life 1e5 steps), and
  * explicit Euler adds (k dt)/2 ~ 1e-5; both well inside. Compared up to the
  * time C falls to 0.2 C0 (below that the depleted zone dominates for
- * K_M << C0). */
+ * K_M << C0).
+ *
+ * Mass balances (consumed = lost, fuel + product = initial): 1e-10 in
+ * double; in float 1e-3. A float cell changes by ~3e-6 of C per step (175
+ * of 216 units over ~2.4e5 steps in 216 cells) against half an ulp of
+ * 3e-8 C, so every stored update can round by up to 1 % of itself, and the
+ * rounding of a slowly varying increment has a sign that persists: the
+ * balance can drift by up to ~1e-2 of the amount, it drifted by 1.07e-4
+ * (consumed = lost) and 0.99e-4 (fuel + product) in the runs of
+ * 2026-12-22. 1e-3 keeps a factor 10 over what was seen and still catches a
+ * lost source (a bead's share is 1/2 of the amount). */
 #include "scene.h"
 #include "cp_test.h"
 
@@ -61,7 +71,7 @@ static void well_mixed(double KM, const char *label)
     snprintf(what, sizeof what, "well-mixed MM, %s: max relative error of the mean C over time", label);
     cp_check(worst <= CP_TOL(1e-3, 2e-3), "%s = %.3e (tol %.0e)", what, worst, CP_TOL(1e-3, 2e-3));
     double consumed = sc.s->consumed[0], lost = C0 * V - cp_ard_total(sc.ard, 0);
-    cp_check_rel(consumed, lost, CP_TOL(1e-10, 1e-4), "amount consumed by the enzyme = amount lost from the box");
+    cp_check_rel(consumed, lost, CP_TOL(1e-10, 1e-3), "amount consumed by the enzyme = amount lost from the box");
     scene_destroy(&sc);
 }
 
@@ -92,7 +102,7 @@ static void positivity(void)
     cp_check(cmin >= 0, "fast enzyme: concentrations never negative (min %.3e)", cmin);
     double f = cp_ard_total(sc.ard, 0), pr = cp_ard_total(sc.ard, 1);
     cp_check(f < 0.5 * t0, "the enzyme consumed most of the fuel (%.3g of %.3g left)", f, t0);
-    cp_check_rel(f + pr, t0, CP_TOL(1e-10, 1e-4), "fuel + product = initial fuel (what is consumed is produced)");
+    cp_check_rel(f + pr, t0, CP_TOL(1e-10, 1e-3), "fuel + product = initial fuel (what is consumed is produced)");
     scene_destroy(&sc);
 }
 
