@@ -11,7 +11,8 @@ snapshots (PREFIX.fields/) at the same times. Printed:
   - at the site (default 3.3333, 3.3333 mm: the Fig. 1 passive post's anchor) and each
     common snapshot time, the profiles over height of the horizontal speed toward
     the chamber centre (u_r < 0 is outward) and of u_z, the fine profile averaged
-    over each coarse cell (2 fine cells per coarse cell per axis), and the relative
+    over each coarse cell (dx_coarse / dx_fine, a whole number, fine cells per coarse
+    cell per axis), and the relative
     L2 difference of the coarse against the fine profile.
 The figure (optional) draws u_mean(t) and the profiles at every common snapshot.
 Debian's /usr/bin/python3 with numpy, h5py and matplotlib.
@@ -51,11 +52,12 @@ def snapshots(path):
 
 def profile(u, dx, site, coarsen):
     """u_r (toward the centre) and u_z over height at site (m), bilinear in x, y;
-    with coarsen = 2, averaged first over 2 x 2 x 2 blocks."""
+    with coarsen = c > 1, averaged first over c x c x c blocks."""
     if coarsen > 1:
+        c = coarsen
         nz, ny, nx, _ = u.shape
-        u = u.reshape(nz // 2, 2, ny // 2, 2, nx // 2, 2, 3).mean(axis=(1, 3, 5))
-        dx = dx * 2
+        u = u.reshape(nz // c, c, ny // c, c, nx // c, c, 3).mean(axis=(1, 3, 5))
+        dx = dx * c
     nz, ny, nx, _ = u.shape
     fx, fy = site[0] / dx - 0.5, site[1] / dx - 0.5
     i, j = int(np.floor(fx)), int(np.floor(fy))
@@ -98,6 +100,10 @@ def main():
           f"largest {100 * (uci[k] / ufi[k] - 1):+.2f} % at {common[k] / 60:.2f} min; "
           f"at the end {100 * (uci[-1] / ufi[-1] - 1):+.2f} %")
     dxc, dxf = grid_dx(a.coarse), grid_dx(a.fine)
+    ratio = int(round(dxc / dxf))
+    if ratio < 1 or abs(dxc / dxf - ratio) > 1e-6:
+        sys.exit(f"grid_check: dx {dxc * 1e6:.4g} um over {dxf * 1e6:.4g} um is not a whole "
+                 "number: the fine grid's cells cannot be averaged onto the coarse ones")
     sc, sf = snapshots(a.coarse), snapshots(a.fine)
     n = min(len(sc), len(sf))
     rows = []
@@ -106,7 +112,7 @@ def main():
         if abs(sf[s][0] - t) > 1.0:
             sys.exit(f"grid_check: snapshot {s} at {t:.1f} s (coarse) and {sf[s][0]:.1f} s (fine)")
         zc, urc, uzc = profile(sc[s][1], dxc, site, 1)
-        zf, urf, uzf = profile(sf[s][1], dxf, site, int(round(dxc / dxf)))
+        _, urf, uzf = profile(sf[s][1], dxf, site, ratio)
         rows.append((t, zc, urc, uzc, urf, uzf))
         print(f"snapshot {s} (t = {t / 60:.1f} min): u_r coarse vs fine (coarse-cell means) "
               f"rel L2 {rel_l2(urc, urf):.3f}, max |u_r| {np.max(np.abs(urc)) * 1e6:.3f} vs "
