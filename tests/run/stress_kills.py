@@ -24,7 +24,6 @@ trial's end differs from the uninterrupted run. The last line is
 import argparse
 import os
 import random
-import signal
 import subprocess
 import sys
 import threading
@@ -36,7 +35,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from runlib import fresh, small, snapshot_files  # noqa: E402
 from test_faults import (COMMON, FAST, ckpt_complete, datasets, series_state,  # noqa: E402
-                         wait_for_kill)
+                         sigkill, wait_for_kill)
 
 LOCK = threading.Lock()
 T0 = time.time()
@@ -108,9 +107,7 @@ def trial(a, ref, prefix, rng, t_ref):
                 note(f"LOST {prefix}: a {'restart' if resumed else 'run'} exited {p.returncode} "
                      f"before its kill: {err.strip()[:200]}")
             break
-        p.send_signal(signal.SIGKILL)
-        p.wait()
-        p.stderr.close()
+        sigkill(p)
         kills += 1
         restarts += resumed
         why = file_problem(prefix)

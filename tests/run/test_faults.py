@@ -121,6 +121,13 @@ def ckpt_id(path):
         return None
 
 
+def sigkill(p):
+    """SIGKILL the run p (a Popen with stderr piped) and reap it."""
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    p.stderr.close()
+
+
 def wait_for_kill(p, ckpt, rng):
     """Wait for the moment of a kill; returns the seconds since the start. Measured in the
     run's progress where it matters, so that a loaded machine does not move every kill into
@@ -180,9 +187,7 @@ def case_kills(a):
                 if os.path.exists(cut + ext):
                     os.unlink(cut + ext)
             continue
-        p.send_signal(signal.SIGKILL)
-        p.wait()
-        p.stderr.close()
+        sigkill(p)
         kills += 1
         restarts += resumed
         what = f"kill {kills} at {delay:.3f} s into a {'restarted' if resumed else 'fresh'} run"
