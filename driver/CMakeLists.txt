@@ -1,7 +1,7 @@
 # The driver: the only code that reads configs and writes files.
 # cpdriver is every driver/*.c except the program's main (main.c, to come).
 file(GLOB CP_DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-list(FILTER CP_DRIVER_SOURCES EXCLUDE REGEX "/main\\.c$")
+list(FILTER CP_DRIVER_SOURCES EXCLUDE REGEX "/(main|cmd_[a-z_]+)\\.c$")
 add_library(cpdriver STATIC ${CP_DRIVER_SOURCES})
 target_include_directories(cpdriver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${INIH_INCLUDE_DIR} ${FFTW_INCLUDE_DIR})
 # HDF5 (run files) is private to the driver's sources: callers see no HDF5 types.
@@ -16,7 +16,7 @@ target_link_libraries(cpdriver PUBLIC cpkernels ${INIH_LIBRARY} ${FFTW_LIBRARY} 
 set(CP_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenarios CACHE INTERNAL "")
 
 # the program: build/<x>/chemopost
-add_executable(chemopost main.c)
+add_executable(chemopost main.c cmd_common.c cmd_info.c cmd_plot.c cmd_rft.c cmd_run.c)
 target_link_libraries(chemopost PRIVATE cpdriver)
 target_compile_definitions(chemopost PRIVATE CP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   CP_VERSION_STRING="${PROJECT_VERSION}")
