@@ -1,5 +1,5 @@
 # The driver: the only code that reads configs and writes files.
-# cpdriver is every driver/*.c except the program's main (main.c, to come).
+# cpdriver is every driver/*.c except the program's own files (main.c, cmd_*.c).
 file(GLOB CP_DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 list(FILTER CP_DRIVER_SOURCES EXCLUDE REGEX "/(main|cmd_[a-z_]+)\\.c$")
 add_library(cpdriver STATIC ${CP_DRIVER_SOURCES})
@@ -21,3 +21,10 @@ target_link_libraries(chemopost PRIVATE cpdriver)
 target_compile_definitions(chemopost PRIVATE CP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   CP_VERSION_STRING="${PROJECT_VERSION}")
 set_target_properties(chemopost PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# MPI (CP_MPI, top-level CMakeLists.txt): only sweep_mpi.c talks to it
+if(CP_MPI_ENABLED)
+  target_link_libraries(cpdriver PUBLIC MPI::MPI_C)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sweep_mpi.c PROPERTIES
+    COMPILE_DEFINITIONS CP_MPI=1)
+endif()

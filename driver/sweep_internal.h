@@ -114,7 +114,8 @@ typedef struct {
     /* state */
     sw_state state;
     int attempts, restarted;
-    pid_t pid;
+    pid_t pid; /* a local run's process (rank 0) */
+    int rank;  /* where it runs: 0 this process's child, q >= 1 MPI rank q's */
     double t_start, wall_s;
     char reason[640];
     sw_result *res;
@@ -147,6 +148,8 @@ typedef struct {
     cp_sweep *s;
     char *dir, *cases_dir, *exe;
     int jobs, threads, no_plot, dry_run, allow_changed, retry_failed;
+    int rank, nranks; /* this MPI rank, and how many (1 without MPI) */
+    int *rank_busy;   /* rank 0: rank_busy[q] = rank q runs a case */
 } sw_run;
 
 /* ---- the output folder (sweep_summary.c) ------------------------------------------ */
@@ -159,5 +162,41 @@ void marker_reason(const char *path, char *buf, size_t n);
 int read_results(const sw_run *r, sw_case *k, char *why, size_t nwhy);
 /* rewrite DIR/summary.csv and DIR/summary.h5 from the cases' states */
 int write_summary(const sw_run *r);
+
+/* ---- running (sweep_run.c) ---------------------------------------------------------- */
+/* start k as a child `chemopost run ... --output DIR/cases/NAME` (--restart from its
+ * checkpoint if restart), its output appended to DIR/cases/NAME.log; its pid or -1 */
+pid_t start_case(sw_run *r, sw_case *k, int restart);
+/* ranks >= 1: take ranks.lock shared (see lock_dir); the fd, or < 0 */
+int sw_lock_rank(const sw_run *r);
+/* the stop flag the signal handlers set (SIGINT, SIGTERM, SIGHUP), 0 if none */
+int sw_stop_signal(void);
+void sw_catch_signals(void);
+void sw_set_stop(int sig); /* as if sig had arrived (a rank was signalled) */
+
+/* ---- over MPI ranks (sweep_mpi.c; without CP_MPI: one rank, these do nothing) ----------
+ * Rank 0 runs the sweep as without MPI, with one more slot per other rank; a rank q >= 1
+ * runs the cases rank 0 sends it, one at a time, as children of its own, and reports each
+ * one's wait status. */
+/* initialise MPI if this process was started by mpirun (else one rank): r->rank, r->nranks */
+int sw_mpi_init(sw_run *r);
+/* how many ranks share this node (for the default thread count) */
+int sw_mpi_local_ranks(void);
+/* every rank, after reading the sweep: the worst rc of all ranks, or EXIT_BAD_INPUT if
+ * they read different sweeps (hash) */
+int sw_mpi_agree(int rc, uint64_t hash);
+/* rank 0: prepare()'s exit status, for the other ranks to go on (0) or to stop */
+void sw_mpi_ready(int rc);
+/* rank 0: run case idx on rank q; pass signal sig to the case running on rank q */
+void sw_mpi_start(int q, int idx, int restart);
+void sw_mpi_signal(int q, int sig);
+/* rank 0: 1 if a rank's case ended: *q, *idx, its wait *status; 0 if none yet */
+int sw_mpi_poll(int *q, int *idx, int *status);
+/* rank 0: no more cases; the ranks may stop */
+void sw_mpi_quit_all(int nranks);
+/* ranks >= 1: the whole life of a worker rank; its exit status */
+int sw_mpi_worker(sw_run *r);
+/* every rank, last: wait for the others without spinning, then MPI_Finalize */
+void sw_mpi_finalize(const sw_run *r);
 
 #endif /* CP_SWEEP_INTERNAL_H */

@@ -3,7 +3,7 @@
 # Idempotent and quiet when everything is there; needs root to install.
 set -euo pipefail
 pkgs=(gcc make cmake pkg-config libfftw3-dev libhdf5-dev zlib1g-dev libinih-dev
-      python3-matplotlib python3-h5py python3-numpy)
+      python3-matplotlib python3-h5py python3-numpy libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

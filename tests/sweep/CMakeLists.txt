@@ -17,3 +17,20 @@ if(TARGET chemopost AND CP_PYTHON)
   add_test(NAME sweep_errors COMMAND ${_sw} --work ${CMAKE_CURRENT_BINARY_DIR}/work_errors errors)
   set_tests_properties(sweep_errors PROPERTIES LABELS unit TIMEOUT 120)
 endif()
+
+# MPI sweeps (CP_MPI builds, label mpi): test_sweep_mpi.py against sweep_run's reference
+if(TARGET chemopost AND CP_PYTHON AND CP_MPI_ENABLED AND CP_MPIEXEC)
+  set(_swm ${CP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_mpi.py --exe $<TARGET_FILE:chemopost>
+           --src ${CMAKE_SOURCE_DIR} --mpirun ${CP_MPIEXEC} --ref ${CMAKE_CURRENT_BINARY_DIR}/work_run)
+  foreach(case same kill rank term fail)
+    add_test(NAME sweep_mpi_${case}
+             COMMAND ${_swm} --work ${CMAKE_CURRENT_BINARY_DIR}/work_mpi_${case} ${case})
+    # two ranks: CTest counts them as two processors. No leak check (Asan build): Open
+    # MPI's components leave ~120 kB allocated at MPI_Finalize, from dlopen'ed modules
+    # that no suppression can name; the sweep's own code is leak-checked by the serial
+    # sweep tests above, and sweep_mpi.c allocates nothing.
+    set_tests_properties(sweep_mpi_${case} PROPERTIES LABELS "unit;mpi" TIMEOUT 180
+                         PROCESSORS 2 FIXTURES_REQUIRED sweep_ref
+                         ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endforeach()
+endif()
