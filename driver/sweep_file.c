@@ -234,15 +234,9 @@ static const cp_ini_entry *find_entry(const cp_sweep *s, int sec, const char *ke
 }
 
 /* the file: sections, keys, the base, the sites */
-static cp_status parse_file(cp_sweep *s, cp_msg *m)
+/* the sections: known types, panel names; *isweep, *isites their indices (-1: none) */
+static cp_status check_sections(cp_sweep *s, int *isweep_out, int *isites_out, cp_msg *m)
 {
-    cp_msg m2;
-    if (cp_ini_read_file(s->path, &s->ini, &m2) != CP_OK) {
-        cp_fail(m, CP_ERR_PARAM, "%s", m2.text);
-        return sw_file_exists(s->path) ? CP_ERR_PARAM : CP_ERR_IO;
-    }
-    s->text = sw_read_text(s->path);
-    if (!s->text) return cp_fail(m, CP_ERR_IO, "cannot read '%s': %s", s->path, strerror(errno));
     int isweep = -1, isites = -1;
     for (int i = 0; i < s->ini->n_sections; i++) {
         const cp_ini_section *sec = &s->ini->sections[i];
@@ -273,9 +267,17 @@ static cp_status parse_file(cp_sweep *s, cp_msg *m)
         if (known == 0) isweep = i;
         if (known == 1) isites = i;
     }
+    *isweep_out = isweep;
+    *isites_out = isites;
     if (isweep < 0) return fail_at(m, s, 0, "no [sweep] section (it names the base scenario: "
                                    "[sweep] base = ../default.ini)");
-    /* [sweep] */
+    return CP_OK;
+}
+
+/* [sweep]: base (read here), post, title, output */
+static cp_status parse_sweep_section(cp_sweep *s, int isweep, cp_msg *m)
+{
+    cp_msg m2;
     for (int i = 0; i < s->ini->n_entries; i++) {
         cp_ini_entry *e = &s->ini->entries[i];
         if (e->section != isweep) continue;
@@ -329,112 +331,145 @@ static cp_status parse_file(cp_sweep *s, cp_msg *m)
             return st;
         }
     }
-    /* [sites] */
-    if (isites >= 0) {
-        s->has_sites = 1;
-        s->site_line = s->ini->sections[isites].line;
-        if (!s->post)
-            return fail_at(m, s, s->site_line, "[sites] moves a post: name it in [sweep] "
-                           "(post = passive)");
-        s->divisions = 9;
-        int *n1 = NULL, *n2 = NULL, nn1 = 0, nn2 = 0, (*ex)[2] = NULL, nex = 0;
-        const char *where = "all";
-        int where_line = 0;
-        cp_status st = CP_OK;
-        for (int i = 0; i < s->ini->n_entries && st == CP_OK; i++) {
-            cp_ini_entry *q = &s->ini->entries[i];
-            if (q->section != isites) continue;
-            q->used = 1;
-            if (strcmp(q->key, "n1") == 0 || strcmp(q->key, "n2") == 0) {
-                int **dst = q->key[1] == '1' ? &n1 : &n2, *cnt = q->key[1] == '1' ? &nn1 : &nn2;
-                free(*dst);
-                if (parse_ints(q->value, dst, cnt) != 0)
-                    st = fail_at(m, s, q->line, "[sites] %s = %s: write a range 'a..b' or a list "
-                                 "'a, b, c' of whole numbers in [-1000, 1000]", q->key, q->value);
-            } else if (strcmp(q->key, "exclude") == 0) {
-                char *t = sw_strdup(q->value), *save = NULL;
-                for (char *tok = strtok_r(t, ",", &save); tok && st == CP_OK;
-                     tok = strtok_r(NULL, ",", &save)) {
-                    int a, b;
-                    char extra;
-                    if (sscanf(tok, " %d %d %c", &a, &b, &extra) != 2) {
-                        st = fail_at(m, s, q->line, "[sites] exclude = %s: write pairs 'n1 n2' "
-                                     "separated by commas, e.g. '0 0, 4 4'", q->value);
-                        break;
-                    }
-                    int (*p)[2] = realloc(ex, (size_t)(nex + 1) * sizeof *p);
-                    if (!p) { st = cp_fail(m, CP_ERR_NOMEM, "out of memory"); break; }
-                    ex = p;
-                    ex[nex][0] = a;
-                    ex[nex][1] = b;
-                    nex++;
-                }
-                free(t);
-            } else if (strcmp(q->key, "where") == 0) {
-                static const char *const W[] = {"all", "n1>n2", "n1<n2", "n1>=n2", "n1<=n2"};
-                int ok = 0;
-                for (int k = 0; k < NELEM(W); k++) ok |= strcmp(q->value, W[k]) == 0;
-                if (!ok)
-                    st = fail_at(m, s, q->line, "[sites] where = %s: use all, n1>n2, n1<n2, "
-                                 "n1>=n2 or n1<=n2 (no spaces)", q->value);
-                where = q->value;
-                where_line = q->line;
-            } else if (strcmp(q->key, "origin") == 0) {
-                if (strcmp(q->value, "centre") != 0 && strcmp(q->value, "center") != 0)
-                    s->origin = sw_strdup(q->value);
-            } else if (strcmp(q->key, "spacing") == 0) {
-                cp_msg mu;
-                if (cp_units_parse(q->value, CP_Q_LENGTH, &s->spacing, &mu) != CP_OK ||
-                    !(s->spacing > 0))
-                    st = fail_at(m, s, q->line, "[sites] spacing = %s: %s", q->value,
-                                 s->spacing > 0 || mu.text[0] == 0 ? "must be a length > 0 "
-                                 "(e.g. '0.4444 mm')" : mu.text);
-            } else if (strcmp(q->key, "divisions") == 0) {
-                char *end;
-                long d = strtol(q->value, &end, 10);
-                if (*end || d < 1 || d > 10000)
-                    st = fail_at(m, s, q->line, "[sites] divisions = %s: a whole number >= 1 "
-                                 "(spacing = chamber side / divisions; the paper's 9)", q->value);
-                s->divisions = (int)d;
-            } else {
-                const char *near = cp_nearest_word(q->key, SITE_KEYS, NELEM(SITE_KEYS));
-                st = fail_at(m, s, q->line, "[sites] unknown key '%s'%s%s%s (keys: n1, n2, "
-                             "exclude, where, origin, spacing, divisions)", q->key,
-                             near ? " (did you mean '" : "", near ? near : "", near ? "'?)" : "");
+    return CP_OK;
+}
+
+/* the lists of [sites] */
+typedef struct {
+    int *n1, *n2, nn1, nn2, (*ex)[2], nex;
+    const char *where;
+    int where_line;
+} site_lists;
+
+/* one key of [sites] */
+static cp_status parse_site_key(cp_sweep *s, cp_ini_entry *q, site_lists *L, cp_msg *m)
+{
+    cp_status st = CP_OK;
+    int *nn1 = &L->nn1, *nn2 = &L->nn2;
+    if (strcmp(q->key, "n1") == 0 || strcmp(q->key, "n2") == 0) {
+        int **dst = q->key[1] == '1' ? &L->n1 : &L->n2, *cnt = q->key[1] == '1' ? nn1 : nn2;
+        free(*dst);
+        if (parse_ints(q->value, dst, cnt) != 0)
+            st = fail_at(m, s, q->line, "[sites] %s = %s: write a range 'a..b' or a list "
+                         "'a, b, c' of whole numbers in [-1000, 1000]", q->key, q->value);
+    } else if (strcmp(q->key, "exclude") == 0) {
+        char *t = sw_strdup(q->value), *save = NULL;
+        for (char *tok = strtok_r(t, ",", &save); tok && st == CP_OK;
+             tok = strtok_r(NULL, ",", &save)) {
+            int a, b;
+            char extra;
+            if (sscanf(tok, " %d %d %c", &a, &b, &extra) != 2) {
+                st = fail_at(m, s, q->line, "[sites] exclude = %s: write pairs 'n1 n2' "
+                             "separated by commas, e.g. '0 0, 4 4'", q->value);
+                break;
             }
+            int (*p)[2] = realloc(L->ex, (size_t)(L->nex + 1) * sizeof *p);
+            if (!p) { st = cp_fail(m, CP_ERR_NOMEM, "out of memory"); break; }
+            L->ex = p;
+            L->ex[L->nex][0] = a;
+            L->ex[L->nex][1] = b;
+            L->nex++;
         }
-        if (st == CP_OK && s->spacing > 0 && find_entry(s, isites, "divisions"))
-            st = fail_at(m, s, find_entry(s, isites, "divisions")->line, "[sites]: give spacing "
-                         "or divisions, not both");
-        if (st == CP_OK && (!nn1 || !nn2))
-            st = fail_at(m, s, s->site_line, "[sites] needs n1 and n2 (e.g. n1 = 0..4)");
-        for (int a = 0; st == CP_OK && a < nn1; a++)
-            for (int b = 0; b < nn2; b++) {
-                int i1 = n1[a], i2 = n2[b], keep = 1;
-                for (int k = 0; k < nex; k++) keep &= !(ex[k][0] == i1 && ex[k][1] == i2);
-                if (!strcmp(where, "n1>n2")) keep &= i1 > i2;
-                if (!strcmp(where, "n1<n2")) keep &= i1 < i2;
-                if (!strcmp(where, "n1>=n2")) keep &= i1 >= i2;
-                if (!strcmp(where, "n1<=n2")) keep &= i1 <= i2;
-                for (int k = 0; k < s->nsites; k++)
-                    keep &= !(s->sites[k][0] == i1 && s->sites[k][1] == i2);
-                if (!keep) continue;
-                int (*p)[2] = realloc(s->sites, (size_t)(s->nsites + 1) * sizeof *p);
-                if (!p) { st = cp_fail(m, CP_ERR_NOMEM, "out of memory"); break; }
-                s->sites = p;
-                s->sites[s->nsites][0] = i1;
-                s->sites[s->nsites][1] = i2;
-                s->nsites++;
-            }
-        free(n1);
-        free(n2);
-        free(ex);
-        if (st != CP_OK) return st;
-        if (s->nsites == 0)
-            return fail_at(m, s, where_line ? where_line : s->site_line,
-                           "[sites]: no site is left after exclude and where");
+        free(t);
+    } else if (strcmp(q->key, "where") == 0) {
+        static const char *const W[] = {"all", "n1>n2", "n1<n2", "n1>=n2", "n1<=n2"};
+        int ok = 0;
+        for (int k = 0; k < NELEM(W); k++) ok |= strcmp(q->value, W[k]) == 0;
+        if (!ok)
+            st = fail_at(m, s, q->line, "[sites] where = %s: use all, n1>n2, n1<n2, "
+                         "n1>=n2 or n1<=n2 (no spaces)", q->value);
+        L->where = q->value;
+        L->where_line = q->line;
+    } else if (strcmp(q->key, "origin") == 0) {
+        if (strcmp(q->value, "centre") != 0 && strcmp(q->value, "center") != 0)
+            s->origin = sw_strdup(q->value);
+    } else if (strcmp(q->key, "spacing") == 0) {
+        cp_msg mu;
+        if (cp_units_parse(q->value, CP_Q_LENGTH, &s->spacing, &mu) != CP_OK ||
+            !(s->spacing > 0))
+            st = fail_at(m, s, q->line, "[sites] spacing = %s: %s", q->value,
+                         s->spacing > 0 || mu.text[0] == 0 ? "must be a length > 0 "
+                         "(e.g. '0.4444 mm')" : mu.text);
+    } else if (strcmp(q->key, "divisions") == 0) {
+        char *end;
+        long d = strtol(q->value, &end, 10);
+        if (*end || d < 1 || d > 10000)
+            st = fail_at(m, s, q->line, "[sites] divisions = %s: a whole number >= 1 "
+                         "(spacing = chamber side / divisions; the paper's 9)", q->value);
+        s->divisions = (int)d;
+    } else {
+        const char *near = cp_nearest_word(q->key, SITE_KEYS, NELEM(SITE_KEYS));
+        st = fail_at(m, s, q->line, "[sites] unknown key '%s'%s%s%s (keys: n1, n2, "
+                     "exclude, where, origin, spacing, divisions)", q->key,
+                     near ? " (did you mean '" : "", near ? near : "", near ? "'?)" : "");
     }
-    /* [set], [vary], [panel NAME] */
+    return st;
+}
+
+/* the sites n1 x n2 that exclude and where leave, each once */
+static cp_status expand_sites(cp_sweep *s, const site_lists *L, cp_msg *m)
+{
+    cp_status st = CP_OK;
+    const int *n1 = L->n1, *n2 = L->n2, nn1 = L->nn1, nn2 = L->nn2, nex = L->nex;
+    int(*ex)[2] = L->ex;
+    const char *where = L->where;
+    for (int a = 0; st == CP_OK && a < nn1; a++)
+        for (int b = 0; b < nn2; b++) {
+            int i1 = n1[a], i2 = n2[b], keep = 1;
+            for (int k = 0; k < nex; k++) keep &= !(ex[k][0] == i1 && ex[k][1] == i2);
+            if (!strcmp(where, "n1>n2")) keep &= i1 > i2;
+            if (!strcmp(where, "n1<n2")) keep &= i1 < i2;
+            if (!strcmp(where, "n1>=n2")) keep &= i1 >= i2;
+            if (!strcmp(where, "n1<=n2")) keep &= i1 <= i2;
+            for (int k = 0; k < s->nsites; k++)
+                keep &= !(s->sites[k][0] == i1 && s->sites[k][1] == i2);
+            if (!keep) continue;
+            int (*p)[2] = realloc(s->sites, (size_t)(s->nsites + 1) * sizeof *p);
+            if (!p) { st = cp_fail(m, CP_ERR_NOMEM, "out of memory"); break; }
+            s->sites = p;
+            s->sites[s->nsites][0] = i1;
+            s->sites[s->nsites][1] = i2;
+            s->nsites++;
+        }
+    return st;
+}
+
+/* [sites]: n1, n2, exclude, where, origin, spacing or divisions */
+static cp_status parse_sites(cp_sweep *s, int isites, cp_msg *m)
+{
+    s->has_sites = 1;
+    s->site_line = s->ini->sections[isites].line;
+    if (!s->post)
+        return fail_at(m, s, s->site_line, "[sites] moves a post: name it in [sweep] "
+                       "(post = passive)");
+    s->divisions = 9;
+    site_lists L = {.where = "all"};
+    cp_status st = CP_OK;
+    for (int i = 0; i < s->ini->n_entries && st == CP_OK; i++) {
+        cp_ini_entry *q = &s->ini->entries[i];
+        if (q->section != isites) continue;
+        q->used = 1;
+        st = parse_site_key(s, q, &L, m);
+    }
+    if (st == CP_OK && s->spacing > 0 && find_entry(s, isites, "divisions"))
+        st = fail_at(m, s, find_entry(s, isites, "divisions")->line, "[sites]: give spacing "
+                     "or divisions, not both");
+    if (st == CP_OK && (!L.nn1 || !L.nn2))
+        st = fail_at(m, s, s->site_line, "[sites] needs n1 and n2 (e.g. n1 = 0..4)");
+    if (st == CP_OK) st = expand_sites(s, &L, m);
+    free(L.n1);
+    free(L.n2);
+    free(L.ex);
+    if (st != CP_OK) return st;
+    if (s->nsites == 0)
+        return fail_at(m, s, L.where_line ? L.where_line : s->site_line,
+                       "[sites]: no site is left after exclude and where");
+    return CP_OK;
+}
+
+/* [set], [vary], [panel NAME] */
+static cp_status parse_lists(cp_sweep *s, cp_msg *m)
+{
     for (int i = 0; i < s->ini->n_sections; i++) {
         const cp_ini_section *sec = &s->ini->sections[i];
         if (strcmp(sec->type, "set") == 0) {
@@ -487,6 +522,22 @@ static cp_status parse_file(cp_sweep *s, cp_msg *m)
                 return fail_at(m, s, s->panels[i].line, "[panel %s] appears twice",
                                s->panels[i].name);
     return CP_OK;
+}
+
+static cp_status parse_file(cp_sweep *s, cp_msg *m)
+{
+    cp_msg m2;
+    if (cp_ini_read_file(s->path, &s->ini, &m2) != CP_OK) {
+        cp_fail(m, CP_ERR_PARAM, "%s", m2.text);
+        return sw_file_exists(s->path) ? CP_ERR_PARAM : CP_ERR_IO;
+    }
+    s->text = sw_read_text(s->path);
+    if (!s->text) return cp_fail(m, CP_ERR_IO, "cannot read '%s': %s", s->path, strerror(errno));
+    int isweep = -1, isites = -1;
+    CP_TRY(check_sections(s, &isweep, &isites, m));
+    CP_TRY(parse_sweep_section(s, isweep, m));
+    if (isites >= 0) CP_TRY(parse_sites(s, isites, m));
+    return parse_lists(s, m);
 }
 
 /* The sweep entry behind the override that a scenario error names
@@ -601,6 +652,141 @@ static const char *short_key(const char *target)
     return d ? d + 1 : target;
 }
 
+/* case k's name and panel label; idx = its value of each [vary] list */
+static void name_case(const cp_sweep *s, sw_case *k, int p, int comb, const int *idx)
+{
+    sbuf nm = {0}, pl = {0};
+    if (s->npanels) {
+        sb_add(&nm, "%s", s->panels[p].name);
+        sb_add(&pl, "%s", s->panels[p].title);
+    }
+    if (s->nvary) {
+        sb_add(&nm, "%sv%d", nm.n ? "_" : "", comb + 1);
+        for (int v = 0; v < s->nvary && v < 64; v++)
+            sb_add(&pl, "%s%s = %s", pl.n ? ", " : "", short_key(s->vary[v].target),
+                   s->vary[v].v[idx[v]]);
+    }
+    if (k->has_site) sb_add(&nm, "%sn1=%d_n2=%d", nm.n ? "_" : "", k->n1, k->n2);
+    if (!nm.n) sb_add(&nm, "case");
+    snprintf(k->name, sizeof k->name, "%s", nm.s);
+    snprintf(k->panel, sizeof k->panel, "%s", pl.s ? pl.s : "");
+    free(nm.s);
+    free(pl.s);
+}
+
+/* the moving post's anchor of case k: origin + (n1, n2) x spacing, as two overrides */
+static cp_status site_overrides(const cp_sweep *s, sw_case *k, cp_msg *m)
+{
+    cp_msg m2;
+    cp_scenario *sc = NULL;
+    strv pre = {0};
+    for (int i = 0; i < k->ovr.n; i++) sv_push(&pre, sw_strdup(k->ovr.v[i]));
+    for (int i = 0; i < s->cli.n; i++) sv_push(&pre, sw_strdup(s->cli.v[i]));
+    cp_status st = cp_scenario_load(s->base, (const char *const *)pre.v, pre.n, &sc, &m2);
+    sv_free(&pre);
+    if (st != CP_OK) return fail_at(m, s, 0, "case %s: %s", k->name, m2.text);
+    double ox = sc->size[0] / 2, oy = sc->size[1] / 2;
+    if (s->origin) {
+        char *t = sw_strdup(s->origin), *comma = strchr(t, ',');
+        cp_status a = CP_ERR_PARAM, b = CP_ERR_PARAM;
+        if (comma) {
+            *comma = 0;
+            a = cp_units_parse_length(sw_trim(t), sc->dx, &ox, &m2);
+            if (a == CP_OK) b = cp_units_parse_length(sw_trim(comma + 1), sc->dx, &oy, &m2);
+        }
+        free(t);
+        if (a != CP_OK || b != CP_OK) {
+            cp_scenario_destroy(&sc);
+            return fail_at(m, s, find_entry(s, cp_ini_find_section(s->ini, "sites", ""),
+                                            "origin")->line,
+                           "[sites] origin = %s: write 'centre' or 'x, y' with "
+                           "units (e.g. '2 mm, 2 mm')%s%s", s->origin,
+                           comma ? ": " : "", comma ? m2.text : "");
+        }
+    }
+    double dxs = s->spacing > 0 ? s->spacing : sc->size[0] / s->divisions;
+    double dys = s->spacing > 0 ? s->spacing : sc->size[1] / s->divisions;
+    double x = ox + k->n1 * dxs, y = oy + k->n2 * dys;
+    cp_scenario_destroy(&sc);
+    sv_push(&k->ovr, sw_printf("post %s.x=%.12g mm", s->post, x * 1e3));
+    sv_push(&k->ovr, sw_printf("post %s.y=%.12g mm", s->post, y * 1e3));
+    return CP_OK;
+}
+
+/* build case k's scenario (every check of a run), keep its posts, size and steps,
+ * and its identity hash; an error names the sweep file's line that caused it */
+static cp_status check_case(const cp_sweep *s, sw_case *k, cp_msg *m)
+{
+    cp_msg m2;
+    cp_scenario *sc = NULL;
+    if (try_scenario(s, &k->ovr, &sc, &m2) != CP_OK) {
+        char desc[640];
+        int line = blame(s, m2.text, desc, sizeof desc);
+        if (line && k->has_site)
+            return fail_at(m, s, line, "case %s (site n1 = %d, n2 = %d): %s: %s",
+                           k->name, k->n1, k->n2, desc, m2.text);
+        if (line) return fail_at(m, s, line, "case %s: %s: %s", k->name, desc, m2.text);
+        if (s->has_sites)
+            return fail_at(m, s, s->site_line, "case %s (site n1 = %d, n2 = %d): %s",
+                           k->name, k->n1, k->n2, m2.text);
+        return fail_at(m, s, 0, "case %s: %s", k->name, m2.text);
+    }
+    k->nposts = sc->n_posts;
+    k->posts = calloc((size_t)sc->n_posts + 1, sizeof *k->posts);
+    if (!k->posts) { cp_scenario_destroy(&sc); return cp_fail(m, CP_ERR_NOMEM, "out of memory"); }
+    for (int q = 0; q < sc->n_posts; q++) {
+        snprintf(k->posts[q].name, CP_NAME_MAX, "%s", sc->posts[q].name);
+        k->posts[q].x = sc->posts[q].x;
+        k->posts[q].y = sc->posts[q].y;
+        if (sc->posts[q].enzyme >= 0)
+            snprintf(k->posts[q].enzyme, CP_NAME_MAX, "%s", sc->enzymes[sc->posts[q].enzyme].name);
+    }
+    for (int a = 0; a < 3; a++) k->size[a] = sc->size[a];
+    k->steps = sc->steps;
+    k->cells = (double)sc->n[0] * sc->n[1] * sc->n[2];
+    cp_scenario_destroy(&sc);
+    /* the case's identity: base text and its overrides */
+    sbuf h = {0};
+    sb_add(&h, "%s\n; chemopost sweep case overrides:\n", s->base_text);
+    for (int i = 0; i < k->ovr.n; i++) sb_add(&h, "; %s\n", k->ovr.v[i]);
+    k->hash = cp_checkpoint_hash_text(h.s);
+    free(h.s);
+    return CP_OK;
+}
+
+/* case k = panel p x [vary] combination comb x site si: its overrides, in order
+ * [set], panel, [vary], site, command line; then checked */
+static cp_status make_case(const cp_sweep *s, sw_case *k, int p, int comb, int si, cp_msg *m)
+{
+    k->ipanel = p;
+    int idx[64] = {0}, r = comb;
+    for (int v = s->nvary - 1; v >= 0; v--) {
+        idx[v < 64 ? v : 63] = r % s->vary[v].nv;
+        r /= s->vary[v].nv;
+    }
+    if (s->has_sites) {
+        k->has_site = 1;
+        k->n1 = s->sites[si][0];
+        k->n2 = s->sites[si][1];
+    }
+    name_case(s, k, p, comb, idx);
+    cp_status st = CP_OK;
+    for (int i = 0; i < s->nfixed && st == CP_OK; i++)
+        st = expand(s, s->fixed[i].target, s->fixed[i].value, s->fixed[i].line, "[set]",
+                    &k->ovr, m);
+    if (s->npanels)
+        for (int i = 0; i < s->panels[p].ne && st == CP_OK; i++)
+            st = expand(s, s->panels[p].e[i].target, s->panels[p].e[i].value,
+                        s->panels[p].e[i].line, "[panel]", &k->ovr, m);
+    for (int v = 0; v < s->nvary && v < 64 && st == CP_OK; v++)
+        st = expand(s, s->vary[v].target, s->vary[v].v[idx[v]], s->vary[v].line, "[vary]",
+                    &k->ovr, m);
+    if (st != CP_OK) return st;
+    if (s->has_sites) CP_TRY(site_overrides(s, k, m));
+    for (int i = 0; i < s->cli.n; i++) sv_push(&k->ovr, sw_strdup(s->cli.v[i]));
+    return check_case(s, k, m);
+}
+
 static cp_status build_cases(cp_sweep *s, cp_msg *m)
 {
     const int npan = s->npanels ? s->npanels : 1;
@@ -616,125 +802,11 @@ static cp_status build_cases(cp_sweep *s, cp_msg *m)
     s->cases = calloc((size_t)total, sizeof *s->cases);
     if (!s->cases) return cp_fail(m, CP_ERR_NOMEM, "out of memory");
     s->ncases = (int)total;
-    cp_msg m2;
     int c = 0;
     for (int p = 0; p < npan; p++)
         for (int comb = 0; comb < ncomb; comb++)
-            for (int si = 0; si < nsite; si++, c++) {
-                sw_case *k = &s->cases[c];
-                k->ipanel = p;
-                /* name and panel label */
-                sbuf nm = {0}, pl = {0};
-                if (s->npanels) {
-                    sb_add(&nm, "%s", s->panels[p].name);
-                    sb_add(&pl, "%s", s->panels[p].title);
-                }
-                int idx[64] = {0}, r = comb;
-                for (int v = s->nvary - 1; v >= 0; v--) {
-                    idx[v < 64 ? v : 63] = r % s->vary[v].nv;
-                    r /= s->vary[v].nv;
-                }
-                if (s->nvary) {
-                    sb_add(&nm, "%sv%d", nm.n ? "_" : "", comb + 1);
-                    for (int v = 0; v < s->nvary && v < 64; v++)
-                        sb_add(&pl, "%s%s = %s", pl.n ? ", " : "", short_key(s->vary[v].target),
-                               s->vary[v].v[idx[v]]);
-                }
-                if (s->has_sites) {
-                    k->has_site = 1;
-                    k->n1 = s->sites[si][0];
-                    k->n2 = s->sites[si][1];
-                    sb_add(&nm, "%sn1=%d_n2=%d", nm.n ? "_" : "", k->n1, k->n2);
-                }
-                if (!nm.n) sb_add(&nm, "case");
-                snprintf(k->name, sizeof k->name, "%s", nm.s);
-                snprintf(k->panel, sizeof k->panel, "%s", pl.s ? pl.s : "");
-                free(nm.s);
-                free(pl.s);
-                /* overrides: [set], panel, vary, (site), command line */
-                cp_status st = CP_OK;
-                for (int i = 0; i < s->nfixed && st == CP_OK; i++)
-                    st = expand(s, s->fixed[i].target, s->fixed[i].value, s->fixed[i].line,
-                                "[set]", &k->ovr, m);
-                if (s->npanels)
-                    for (int i = 0; i < s->panels[p].ne && st == CP_OK; i++)
-                        st = expand(s, s->panels[p].e[i].target, s->panels[p].e[i].value,
-                                    s->panels[p].e[i].line, "[panel]", &k->ovr, m);
-                for (int v = 0; v < s->nvary && v < 64 && st == CP_OK; v++)
-                    st = expand(s, s->vary[v].target, s->vary[v].v[idx[v]], s->vary[v].line,
-                                "[vary]", &k->ovr, m);
-                if (st != CP_OK) return st;
-                cp_scenario *sc = NULL;
-                if (s->has_sites) {
-                    strv pre = {0};
-                    for (int i = 0; i < k->ovr.n; i++) sv_push(&pre, sw_strdup(k->ovr.v[i]));
-                    for (int i = 0; i < s->cli.n; i++) sv_push(&pre, sw_strdup(s->cli.v[i]));
-                    st = cp_scenario_load(s->base, (const char *const *)pre.v, pre.n, &sc, &m2);
-                    sv_free(&pre);
-                    if (st != CP_OK)
-                        return fail_at(m, s, 0, "case %s: %s", k->name, m2.text);
-                    double ox = sc->size[0] / 2, oy = sc->size[1] / 2;
-                    if (s->origin) {
-                        char *t = sw_strdup(s->origin), *comma = strchr(t, ',');
-                        cp_status a = CP_ERR_PARAM, b = CP_ERR_PARAM;
-                        if (comma) {
-                            *comma = 0;
-                            a = cp_units_parse_length(sw_trim(t), sc->dx, &ox, &m2);
-                            if (a == CP_OK) b = cp_units_parse_length(sw_trim(comma + 1), sc->dx, &oy, &m2);
-                        }
-                        free(t);
-                        if (a != CP_OK || b != CP_OK) {
-                            cp_scenario_destroy(&sc);
-                            return fail_at(m, s, find_entry(s, cp_ini_find_section(s->ini, "sites", ""),
-                                                            "origin")->line,
-                                           "[sites] origin = %s: write 'centre' or 'x, y' with "
-                                           "units (e.g. '2 mm, 2 mm')%s%s", s->origin,
-                                           comma ? ": " : "", comma ? m2.text : "");
-                        }
-                    }
-                    double dxs = s->spacing > 0 ? s->spacing : sc->size[0] / s->divisions;
-                    double dys = s->spacing > 0 ? s->spacing : sc->size[1] / s->divisions;
-                    double x = ox + k->n1 * dxs, y = oy + k->n2 * dys;
-                    cp_scenario_destroy(&sc);
-                    sv_push(&k->ovr, sw_printf("post %s.x=%.12g mm", s->post, x * 1e3));
-                    sv_push(&k->ovr, sw_printf("post %s.y=%.12g mm", s->post, y * 1e3));
-                }
-                for (int i = 0; i < s->cli.n; i++) sv_push(&k->ovr, sw_strdup(s->cli.v[i]));
-                if (try_scenario(s, &k->ovr, &sc, &m2) != CP_OK) {
-                    char desc[640];
-                    int line = blame(s, m2.text, desc, sizeof desc);
-                    if (line && k->has_site)
-                        return fail_at(m, s, line, "case %s (site n1 = %d, n2 = %d): %s: %s",
-                                       k->name, k->n1, k->n2, desc, m2.text);
-                    if (line)
-                        return fail_at(m, s, line, "case %s: %s: %s", k->name, desc, m2.text);
-                    if (s->has_sites)
-                        return fail_at(m, s, s->site_line, "case %s (site n1 = %d, n2 = %d): %s",
-                                       k->name, k->n1, k->n2, m2.text);
-                    return fail_at(m, s, 0, "case %s: %s", k->name, m2.text);
-                }
-                k->nposts = sc->n_posts;
-                k->posts = calloc((size_t)sc->n_posts + 1, sizeof *k->posts);
-                if (!k->posts) { cp_scenario_destroy(&sc); return cp_fail(m, CP_ERR_NOMEM, "out of memory"); }
-                for (int q = 0; q < sc->n_posts; q++) {
-                    snprintf(k->posts[q].name, CP_NAME_MAX, "%s", sc->posts[q].name);
-                    k->posts[q].x = sc->posts[q].x;
-                    k->posts[q].y = sc->posts[q].y;
-                    if (sc->posts[q].enzyme >= 0)
-                        snprintf(k->posts[q].enzyme, CP_NAME_MAX, "%s",
-                                 sc->enzymes[sc->posts[q].enzyme].name);
-                }
-                for (int a = 0; a < 3; a++) k->size[a] = sc->size[a];
-                k->steps = sc->steps;
-                k->cells = (double)sc->n[0] * sc->n[1] * sc->n[2];
-                cp_scenario_destroy(&sc);
-                /* the case's identity: base text and its overrides */
-                sbuf h = {0};
-                sb_add(&h, "%s\n; chemopost sweep case overrides:\n", s->base_text);
-                for (int i = 0; i < k->ovr.n; i++) sb_add(&h, "; %s\n", k->ovr.v[i]);
-                k->hash = cp_checkpoint_hash_text(h.s);
-                free(h.s);
-            }
+            for (int si = 0; si < nsite; si++, c++)
+                CP_TRY(make_case(s, &s->cases[c], p, comb, si, m));
     for (int i = 0; i < s->ncases; i++)
         for (int j = 0; j < i; j++)
             if (strcmp(s->cases[i].name, s->cases[j].name) == 0)
