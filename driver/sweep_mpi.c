@@ -39,14 +39,14 @@ static int launcher_size(void)
     return 0;
 }
 
+#ifdef CP_MPI
+#include <mpi.h>
+
 static void nap_ms(long ms)
 {
     struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
     nanosleep(&ts, NULL);
 }
-
-#ifdef CP_MPI
-#include <mpi.h>
 
 enum { TAG_START = 1, TAG_SIGNAL, TAG_QUIT, TAG_DONE, TAG_STOP };
 
