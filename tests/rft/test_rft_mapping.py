@@ -8,7 +8,9 @@ A synthetic flow file (run-file layout) on the chamber of tests/run/small.ini
 holds the shear u = (g z, 0, 0), which the solver's trilinear interpolation
 reproduces exactly (wall at z = 0). The passive post is made stiff
 (kappa_b = 500 pN mm^2: elastic time L^4/(M0 B) = 0.59 s, 1.3 s with
-F = 0.45) so that 6 s of frozen flow reach the static shape to e^-57, and
+F = 0.45; the slowest mode decays at 12.4 over that) so that 3 s of frozen
+flow reach the static shape to e^-28 (was 6 s, e^-57: twice the cost, 85 s of
+CPU under Asan, for nothing the 1e-4 checks below can see), and
 the tip deflection is 1e-3 L (linear: (delta/L)^2 = 1e-6). Checks:
 
 1. no option: /rft B_N_m2 = kappa_b, bending_factor = 1;
@@ -55,7 +57,7 @@ def main():
     def rft(out, *extra):
         rc, stdout, stderr = run(exe, "rft", ini, "--flow", flow, "--snapshot", "0", "--post",
                                  "passive", "--set", "post passive.kappa_b=500 pN mm^2",
-                                 "--set", "run.duration=6 s", "--output", os.path.join(w, out),
+                                 "--set", "run.duration=3 s", "--output", os.path.join(w, out),
                                  "--no-plot", *extra, cwd=w)
         res = None
         if rc == 0:
