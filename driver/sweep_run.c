@@ -457,9 +457,10 @@ static sw_case *poll_finished(sw_run *r, sw_loop *L, int *status)
     return NULL;
 }
 
-/* judge a case that ended with wait status `status`: its state, marker and line;
- * 0, or 1 if it is to start again afresh (a checkpoint that could not be continued) */
-static int collect(sw_run *r, sw_loop *L, sw_case *k, int status)
+/* judge a case that ended with wait status `status`: its state, marker and line; a
+ * checkpoint that could not be continued makes it new again, and the loop's next
+ * start goes back to it */
+static void collect(sw_run *r, sw_loop *L, sw_case *k, int status)
 {
     cp_sweep *s = r->s;
     L->running--;
@@ -495,7 +496,7 @@ static int collect(sw_run *r, sw_loop *L, sw_case *k, int status)
         clear_case(r, k);
         int idx = (int)(k - s->cases);
         if (idx < L->next) L->next = idx;
-        return 1;
+        return;
     } else if (WIFSIGNALED(status)) {
         k->state = CASE_STOPPED;
         what = "killed";
@@ -524,7 +525,6 @@ static int collect(sw_run *r, sw_loop *L, sw_case *k, int status)
            dur, res, L->running, left, eta);
     fflush(stdout);
     if (k->state == CASE_DONE || k->state == CASE_FAILED) write_summary(r);
-    return 0;
 }
 
 /* the folder, the signals, the lock (*lock), the identity, the cases' states, the plan;
